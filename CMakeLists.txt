@@ -1,0 +1,54 @@
+cmake_minimum_required(VERSION 3.25)
+project(mavnav VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(MAVNAV_WERROR "Treat compiler warnings as errors" OFF)
+option(MAVNAV_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(MAVNAV_WITH_OMPL "Build the OMPL sampling planners" ON)
+option(MAVNAV_BUILD_TESTS "Build the test suite" ON)
+option(MAVNAV_BUILD_BENCH "Build the Google Benchmark programs" ON)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(octomap REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(TBB REQUIRED)
+find_package(yaml-cpp REQUIRED)
+
+add_library(mavnav_warnings INTERFACE)
+target_compile_options(mavnav_warnings INTERFACE -Wall -Wextra -Wpedantic
+                       $<$<BOOL:${MAVNAV_WERROR}>:-Werror>)
+if(MAVNAV_SANITIZE)
+  target_compile_options(mavnav_warnings INTERFACE -fsanitize=address,undefined
+                         -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  target_link_options(mavnav_warnings INTERFACE -fsanitize=address,undefined)
+endif()
+
+# The core library: one folder per module under src/, public headers under include/mavnav/.
+# Modules add sources by dropping files in their folder.
+file(GLOB_RECURSE MAVNAV_LIB_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/*.cpp)
+list(FILTER MAVNAV_LIB_SOURCES EXCLUDE REGEX "/src/cli/")
+add_library(mavnav_core ${MAVNAV_LIB_SOURCES})
+set_target_properties(mavnav_core PROPERTIES OUTPUT_NAME mavnav)
+target_include_directories(mavnav_core PUBLIC ${PROJECT_SOURCE_DIR}/include
+                           ${OCTOMAP_INCLUDE_DIRS})
+target_link_libraries(mavnav_core PUBLIC Eigen3::Eigen ${OCTOMAP_LIBRARIES} TBB::tbb
+                      PRIVATE mavnav_warnings nlohmann_json::nlohmann_json yaml-cpp)
+target_compile_definitions(mavnav_core PUBLIC EIGEN_MPL2_ONLY)
+
+file(GLOB_RECURSE MAVNAV_CLI_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/cli/*.cpp)
+add_executable(mavnav ${MAVNAV_CLI_SOURCES})
+target_link_libraries(mavnav PRIVATE mavnav_core mavnav_warnings CLI11::CLI11
+                      nlohmann_json::nlohmann_json)
+
+if(MAVNAV_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(MAVNAV_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,35 @@
+# Two commands set everything up: `make demo` and `make test`. Everything else is a convenience.
+PRESET ?= release
+BUILD := build/$(PRESET)
+DEMO_MAP := data/euroc_power_plant_2015.bt
+.PHONY: deps configure build demo test asan-test bench format tidy clean
+
+deps:
+	@scripts/install-deps
+
+configure: deps
+	@cmake --preset $(PRESET) >/dev/null
+
+build: configure
+	@cmake --build --preset $(PRESET)
+
+demo: build
+	@scripts/demo $(BUILD)/mavnav
+
+test: build
+	@ctest --preset $(PRESET)
+
+asan-test:
+	@$(MAKE) --no-print-directory test PRESET=asan
+
+bench: build
+	@$(BUILD)/bench/mavnav_bench_edt
+
+format:
+	@git ls-files '*.cpp' '*.hpp' | xargs clang-format -i
+
+tidy: configure
+	@git ls-files 'src/*.cpp' | xargs clang-tidy -p $(BUILD) --quiet
+
+clean:
+	@rm -rf build

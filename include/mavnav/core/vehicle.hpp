@@ -1,0 +1,44 @@
+// The vehicle: physical parameters of the multirotor shared by trajectory generation (limits) and
+// the flight simulator (dynamics). Defaults are the AscTec Firefly hexacopter as modelled in
+// RotorS (firefly.xacro / firefly.yaml). SI units; body frame x forward, z up.
+#pragma once
+
+#include <Eigen/Core>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace mavnav {
+
+struct VehicleParams {
+  std::string name = "firefly";
+  double body_mass_kg = 1.5;
+  double rotor_mass_kg = 0.005;
+  int rotor_count = 6;
+  Eigen::Vector3d inertia_kg_m2{0.0347563, 0.0458929, 0.0977};  // diagonal, body frame
+  double arm_length_m = 0.215;
+  // Arm angles from body x, counter-clockwise (rad), and spin direction (+1 ccw, −1 cw) per rotor.
+  std::vector<double> arm_angles_rad{0.5235987755982988,  1.5707963267948966, 2.6179938779693427,
+                                     -2.6179938779693427, -1.5707963267948966, -0.5235987755982988};
+  std::vector<int> spin{1, -1, 1, -1, 1, -1};
+  double thrust_coefficient = 8.54858e-6;  // F = k_f·ω² (N·s²)
+  double moment_coefficient = 0.016;       // rotor drag torque = k_m·F (m)
+  double max_rotor_speed_rad_s = 838.0;
+  double motor_time_constant_up_s = 0.0125;
+  double motor_time_constant_down_s = 0.025;
+  double rotor_drag_coefficient = 8.06428e-5;
+  double collision_radius_m = 0.33;  // sphere enclosing arms and rotors
+  double max_tilt_rad = 0.7853981633974483;  // 45°: kept by trajectories, below the controller's
+  double max_body_rate_rad_s = 3.0;
+
+  [[nodiscard]] double total_mass_kg() const { return body_mass_kg + rotor_count * rotor_mass_kg; }
+  [[nodiscard]] double max_thrust_n() const {
+    return rotor_count * thrust_coefficient * max_rotor_speed_rad_s * max_rotor_speed_rad_s;
+  }
+};
+
+// Reads a YAML vehicle file; keys are the field names above, every key optional (defaults kept).
+// Throws mavnav::Error on unreadable files, unknown keys or non-physical values.
+VehicleParams load_vehicle(const std::filesystem::path& path);
+
+}  // namespace mavnav

@@ -1,0 +1,85 @@
+// The Euclidean distance field: how far every point is from the nearest blocked voxel.
+//
+// Built once per map and unknown-space policy by an exact separable distance transform
+// (Felzenszwalb & Huttenlocher 2012, evaluated at half-voxel offsets so that it measures the
+// distance from each voxel centre to the nearest point of a blocked voxel *cube*, not to its
+// centre). Everything outside the grid counts as unknown.
+//
+// Guarantees (world frame, metres):
+// - centre_clearance(v): exact distance from v's centre to the nearest blocked cube (rounded toward
+//   zero to float), 0 for blocked voxels.
+// - clearance(p): a lower bound on the true clearance of any point p, never larger than it and at
+//   most √3/2 voxel below it. Two bounds are combined: (a) the true clearance is 1-Lipschitz, so
+//   clearance(p) ≥ E(c) − |p − c| for every voxel centre c; (b) for p inside the box spanned by
+//   lattice-adjacent centres, clearance(p) ≥ min of E over the box's corners (along each axis the
+//   distance to an axis-aligned, lattice-aligned cube is minimised at an end of the interval).
+// - segment_clear(a, b, r): true only if every point of segment a→b has clearance ≥ r. Sphere
+//   tracing on bound (a) in open space, bound (b) cell by cell near obstacles; conservative, and
+//   exact for segments between lattice-adjacent centres (grid moves).
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <vector>
+
+#include "mavnav/map/voxel_grid.hpp"
+
+namespace mavnav::map {
+
+class DistanceField {
+ public:
+  // Computes the field; `grid` must outlive the field. Uses all cores (results do not depend on
+  // the number of threads).
+  DistanceField(const VoxelGrid& grid, UnknownPolicy policy);
+
+  [[nodiscard]] const VoxelGrid& grid() const { return *grid_; }
+  [[nodiscard]] UnknownPolicy policy() const { return policy_; }
+
+  [[nodiscard]] float centre_clearance(std::int64_t linear) const { return centre_[linear]; }
+  [[nodiscard]] float centre_clearance(const Index3& v) const {
+    return centre_[grid_->linear_index(v)];
+  }
+  // Per-voxel clearances (m), same layout as the grid's states.
+  [[nodiscard]] std::span<const float> centre_clearances() const {
+    return {centre_.get(), static_cast<std::size_t>(count_)};
+  }
+
+  [[nodiscard]] double clearance(const Eigen::Vector3d& p) const;
+  // Gradient of the trilinear interpolation of the centre clearances (points away from obstacles);
+  // zero where the field is flat.
+  [[nodiscard]] Eigen::Vector3d gradient(const Eigen::Vector3d& p) const;
+
+  [[nodiscard]] bool segment_clear(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                                   double radius) const;
+  // A lower bound on the minimum clearance along a→b (the same bounds, cell by cell).
+  [[nodiscard]] double segment_min_clearance(const Eigen::Vector3d& a,
+                                             const Eigen::Vector3d& b) const;
+
+ private:
+  // Clearance of lattice point v (centre coordinates); outside the grid: 0 under kOccupied,
+  // otherwise an extrapolated lower bound from the nearest voxel inside.
+  [[nodiscard]] double lattice_clearance(const Index3& v) const;
+  // Lower bound of the clearance over the piece u(t) = u0 + t·du, t ∈ [t0, t1], inside one
+  // lattice box (centre coordinates); `lo` is the box's lower corner and `degenerate` flags the
+  // axes on which the box has zero width.
+  [[nodiscard]] double piece_bound(const Eigen::Vector3d& u_start, const Eigen::Vector3d& u_end,
+                                   const Index3& lo, const Eigen::Vector3i& width) const;
+
+  template <typename Visitor>
+  void walk_cells(const Eigen::Vector3d& a, const Eigen::Vector3d& b, Visitor&& visit) const;
+
+  const VoxelGrid* grid_;
+  UnknownPolicy policy_;
+  std::int64_t count_;
+  std::unique_ptr<float[]> centre_;
+};
+
+// The distance transform itself: squared distances, in voxel units, from each voxel centre to the
+// nearest blocked cube (0 for blocked voxels, +inf where nothing is blocked). `blocked_outside`
+// adds a blocked layer around the grid. Exposed for tests and benchmarks.
+std::vector<float> squared_cube_distance_transform(const VoxelGrid& grid, UnknownPolicy policy,
+                                                   bool blocked_outside);
+
+}  // namespace mavnav::map

@@ -1,0 +1,84 @@
+#include "common.hpp"
+
+#include <cmath>
+#include <iostream>
+#include <sstream>
+
+namespace mavnav::cli {
+namespace {
+
+std::vector<double> parse_numbers(const std::string& text, std::size_t count,
+                                  const std::string& what) {
+  std::vector<double> values;
+  std::stringstream stream(text);
+  std::string item;
+  while (std::getline(stream, item, ',')) {
+    std::size_t used = 0;
+    double v = 0.0;
+    try {
+      v = std::stod(item, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    while (used < item.size() && std::isspace(static_cast<unsigned char>(item[used]))) ++used;
+    if (item.empty() || used != item.size()) {
+      throw UsageError(what + ": '" + text + "' is not a list of numbers");
+    }
+    if (!std::isfinite(v)) throw UsageError(what + ": '" + text + "' contains NaN or infinity");
+    values.push_back(v);
+  }
+  if (values.size() != count) {
+    throw UsageError(what + ": expected " + std::to_string(count) +
+                     " comma-separated numbers, got '" + text + "'");
+  }
+  return values;
+}
+
+}  // namespace
+
+Eigen::Vector3d parse_point(const std::string& text, const std::string& what) {
+  const auto v = parse_numbers(text, 3, what);
+  return {v[0], v[1], v[2]};
+}
+
+map::UnknownPolicy parse_unknown_policy(const std::string& text) {
+  if (text == "occupied") return map::UnknownPolicy::kOccupied;
+  if (text == "free") return map::UnknownPolicy::kFree;
+  throw UsageError("--unknown: expected 'occupied' or 'free', got '" + text + "'");
+}
+
+void MapArguments::add_to(CLI::App& app) {
+  app.add_option("MAP", path, "Map file: OctoMap .bt/.ot or Moving AI .3dmap")->required();
+  app.add_option("--crop", crop, "Keep only the box x0,y0,z0,x1,y1,z1 (world frame, metres)");
+  app.add_option("--memory-limit-mb", memory_limit_mb,
+                 "Refuse maps whose dense grid would need more memory (MiB)")
+      ->capture_default_str();
+}
+
+map::LoadOptions MapArguments::options() const {
+  map::LoadOptions options;
+  if (!std::isfinite(memory_limit_mb) || memory_limit_mb <= 0.0) {
+    throw UsageError("--memory-limit-mb: must be a positive number");
+  }
+  options.memory_limit_bytes = static_cast<std::int64_t>(memory_limit_mb * double(1 << 20));
+  if (!crop.empty()) {
+    const auto v = parse_numbers(crop, 6, "--crop");
+    Eigen::AlignedBox3d box(Eigen::Vector3d(v[0], v[1], v[2]), Eigen::Vector3d(v[3], v[4], v[5]));
+    if (box.isEmpty()) throw UsageError("--crop: min must not exceed max on any axis");
+    options.crop = box;
+  }
+  return options;
+}
+
+double milliseconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+      .count();
+}
+
+nlohmann::json finite_or_null(double value) {
+  return std::isfinite(value) ? nlohmann::json(value) : nlohmann::json(nullptr);
+}
+
+void print_json(const nlohmann::json& document) { std::cout << document.dump(2) << '\n'; }
+
+}  // namespace mavnav::cli

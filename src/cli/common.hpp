@@ -1,0 +1,48 @@
+// Shared pieces of the command-line shell: exit codes, argument parsing, map loading, output.
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <Eigen/Core>
+#include <chrono>
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+
+#include "mavnav/map/map_io.hpp"
+
+namespace mavnav::cli {
+
+enum ExitCode : int { kOk = 0, kBadInput = 2, kNoResult = 3, kBudgetExhausted = 4 };
+
+// Thrown by subcommands for a usage problem found after parsing (e.g. a malformed point).
+struct UsageError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+// "X,Y,Z" → point; throws UsageError naming `what` on anything but three finite numbers.
+Eigen::Vector3d parse_point(const std::string& text, const std::string& what);
+map::UnknownPolicy parse_unknown_policy(const std::string& text);
+
+// Options every map-reading subcommand accepts.
+struct MapArguments {
+  std::string path;
+  std::string crop;  // "x0,y0,z0,x1,y1,z1"
+  double memory_limit_mb = double(map::kDefaultMemoryLimitBytes) / double(1 << 20);
+  void add_to(CLI::App& app);
+  [[nodiscard]] map::LoadOptions options() const;
+};
+
+double milliseconds_since(std::chrono::steady_clock::time_point start);
+
+// JSON numbers cannot be infinite: unbounded clearances are written as null.
+nlohmann::json finite_or_null(double value);
+
+void print_json(const nlohmann::json& document);
+
+// Each subcommand registers itself and returns the function that runs it.
+using Runner = std::function<int()>;
+Runner add_info_command(CLI::App& app);
+Runner add_gen_command(CLI::App& app);
+
+}  // namespace mavnav::cli

@@ -1,0 +1,100 @@
+#include "mavnav/core/vehicle.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <set>
+
+#include "mavnav/core/error.hpp"
+
+namespace mavnav {
+namespace {
+
+double positive(const YAML::Node& node, const std::string& key, const std::string& file) {
+  const auto v = node.as<double>();
+  if (!std::isfinite(v) || v <= 0.0) {
+    throw Error(ErrorKind::kBadInput, file + ": '" + key + "' must be a positive finite number");
+  }
+  return v;
+}
+
+}  // namespace
+
+VehicleParams load_vehicle(const std::filesystem::path& path) {
+  const std::string file = path.string();
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(file);
+  } catch (const YAML::BadFile&) {
+    throw Error(ErrorKind::kIo, file + ": cannot open vehicle file");
+  } catch (const YAML::Exception& e) {
+    throw Error(ErrorKind::kBadInput, file + ": " + e.what());
+  }
+  VehicleParams v;
+  if (!root || root.IsNull()) return v;
+  if (!root.IsMap()) throw Error(ErrorKind::kBadInput, file + ": expected a mapping of keys");
+  const std::set<std::string> known = {
+      "name", "body_mass_kg", "rotor_mass_kg", "rotor_count", "inertia_kg_m2", "arm_length_m",
+      "arm_angles_rad", "spin", "thrust_coefficient", "moment_coefficient",
+      "max_rotor_speed_rad_s", "motor_time_constant_up_s", "motor_time_constant_down_s",
+      "rotor_drag_coefficient", "collision_radius_m", "max_tilt_rad", "max_body_rate_rad_s"};
+  try {
+    for (const auto& item : root) {
+      const auto key = item.first.as<std::string>();
+      if (!known.contains(key)) {
+        throw Error(ErrorKind::kBadInput, file + ": unknown vehicle key '" + key + "'");
+      }
+    }
+    if (root["name"]) v.name = root["name"].as<std::string>();
+    if (root["body_mass_kg"]) v.body_mass_kg = positive(root["body_mass_kg"], "body_mass_kg", file);
+    if (root["rotor_mass_kg"]) v.rotor_mass_kg = root["rotor_mass_kg"].as<double>();
+    if (root["inertia_kg_m2"]) {
+      const auto i = root["inertia_kg_m2"].as<std::vector<double>>();
+      if (i.size() != 3 || i[0] <= 0 || i[1] <= 0 || i[2] <= 0) {
+        throw Error(ErrorKind::kBadInput, file + ": 'inertia_kg_m2' must be three positive numbers");
+      }
+      v.inertia_kg_m2 = {i[0], i[1], i[2]};
+    }
+    if (root["arm_length_m"]) v.arm_length_m = positive(root["arm_length_m"], "arm_length_m", file);
+    if (root["arm_angles_rad"]) v.arm_angles_rad = root["arm_angles_rad"].as<std::vector<double>>();
+    if (root["spin"]) v.spin = root["spin"].as<std::vector<int>>();
+    if (root["rotor_count"]) v.rotor_count = root["rotor_count"].as<int>();
+    if (root["thrust_coefficient"]) {
+      v.thrust_coefficient = positive(root["thrust_coefficient"], "thrust_coefficient", file);
+    }
+    if (root["moment_coefficient"]) {
+      v.moment_coefficient = positive(root["moment_coefficient"], "moment_coefficient", file);
+    }
+    if (root["max_rotor_speed_rad_s"]) {
+      v.max_rotor_speed_rad_s = positive(root["max_rotor_speed_rad_s"], "max_rotor_speed_rad_s", file);
+    }
+    if (root["motor_time_constant_up_s"]) {
+      v.motor_time_constant_up_s =
+          positive(root["motor_time_constant_up_s"], "motor_time_constant_up_s", file);
+    }
+    if (root["motor_time_constant_down_s"]) {
+      v.motor_time_constant_down_s =
+          positive(root["motor_time_constant_down_s"], "motor_time_constant_down_s", file);
+    }
+    if (root["rotor_drag_coefficient"]) {
+      v.rotor_drag_coefficient = root["rotor_drag_coefficient"].as<double>();
+    }
+    if (root["collision_radius_m"]) {
+      v.collision_radius_m = positive(root["collision_radius_m"], "collision_radius_m", file);
+    }
+    if (root["max_tilt_rad"]) v.max_tilt_rad = positive(root["max_tilt_rad"], "max_tilt_rad", file);
+    if (root["max_body_rate_rad_s"]) {
+      v.max_body_rate_rad_s = positive(root["max_body_rate_rad_s"], "max_body_rate_rad_s", file);
+    }
+  } catch (const YAML::Exception& e) {
+    throw Error(ErrorKind::kBadInput, file + ": " + e.what());
+  }
+  const auto n = static_cast<std::size_t>(v.rotor_count);
+  if (v.rotor_count < 3 || v.arm_angles_rad.size() != n || v.spin.size() != n) {
+    throw Error(ErrorKind::kBadInput,
+                file + ": 'rotor_count' must be ≥ 3 and match 'arm_angles_rad' and 'spin'");
+  }
+  return v;
+}
+
+}  // namespace mavnav

@@ -1,0 +1,28 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# One test executable per module folder (tests/<module>/*.cpp -> mavnav_<module>_tests).
+set(MAVNAV_TEST_DATA_DIR "${PROJECT_SOURCE_DIR}/tests/data")
+set(MAVNAV_SHARED_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data")
+file(GLOB MAVNAV_TEST_MODULES LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/*)
+foreach(module_dir ${MAVNAV_TEST_MODULES})
+  if(IS_DIRECTORY ${module_dir} AND NOT module_dir MATCHES "/data$")
+    get_filename_component(module ${module_dir} NAME)
+    file(GLOB module_sources CONFIGURE_DEPENDS ${module_dir}/*.cpp)
+    if(module_sources)
+      set(target mavnav_${module}_tests)
+      add_executable(${target} ${module_sources})
+      target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+      target_link_libraries(${target} PRIVATE mavnav_core mavnav_warnings GTest::gtest_main
+                            nlohmann_json::nlohmann_json)
+      target_compile_definitions(${target} PRIVATE
+        MAVNAV_TEST_DATA_DIR="${MAVNAV_TEST_DATA_DIR}"
+        MAVNAV_SHARED_DATA_DIR="${MAVNAV_SHARED_DATA_DIR}"
+        MAVNAV_CLI_PATH="$<TARGET_FILE:mavnav>"
+        MAVNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+      add_dependencies(${target} mavnav)
+      gtest_discover_tests(${target} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+                           DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+    endif()
+  endif()
+endforeach()
