@@ -32,6 +32,11 @@ endif()
 # Modules add sources by dropping files in their folder.
 file(GLOB_RECURSE MAVNAV_LIB_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/*.cpp)
 list(FILTER MAVNAV_LIB_SOURCES EXCLUDE REGEX "/src/cli/")
+# Development aid: leave modules out of a build (e.g. while one is being rewritten).
+set(MAVNAV_SKIP_MODULES "" CACHE STRING "Modules (src/<m>, tests/<m>) left out of this build")
+foreach(skipped ${MAVNAV_SKIP_MODULES})
+  list(FILTER MAVNAV_LIB_SOURCES EXCLUDE REGEX "/src/${skipped}/")
+endforeach()
 add_library(mavnav_core ${MAVNAV_LIB_SOURCES})
 set_target_properties(mavnav_core PROPERTIES OUTPUT_NAME mavnav)
 target_include_directories(mavnav_core PUBLIC ${PROJECT_SOURCE_DIR}/include

@@ -199,9 +199,11 @@ DistanceField::DistanceField(const VoxelGrid& grid, UnknownPolicy policy)
 double DistanceField::lattice_clearance(const Index3& v) const {
   if (grid_->contains(v)) return centre_[grid_->linear_index(v)];
   if (policy_ == UnknownPolicy::kOccupied) return 0.0;
+  // Under kFree every blocked cube lies inside the grid, so along each axis the distance to any of
+  // them from beyond the last centre is at least the distance from that centre: clamping keeps
+  // the box bound valid (see piece_bound).
   const Index3 inside = v.cwiseMax(Index3::Zero()).cwiseMin(grid_->size() - Index3::Ones());
-  const double e = centre_[grid_->linear_index(inside)];
-  return std::max(0.0, e - (v - inside).cast<double>().norm() * grid_->resolution());
+  return centre_[grid_->linear_index(inside)];
 }
 
 double DistanceField::piece_bound(const Eigen::Vector3d& u_start, const Eigen::Vector3d& u_end,
@@ -212,7 +214,10 @@ double DistanceField::piece_bound(const Eigen::Vector3d& u_start, const Eigen::V
   for (int dz = 0; dz <= width.z(); ++dz) {
     for (int dy = 0; dy <= width.y(); ++dy) {
       for (int dx = 0; dx <= width.x(); ++dx) {
-        const Index3 c = lo + Index3(dx, dy, dz);
+        Index3 c = lo + Index3(dx, dy, dz);
+        if (policy_ == UnknownPolicy::kFree) {
+          c = c.cwiseMax(Index3::Zero()).cwiseMin(grid_->size() - Index3::Ones());
+        }
         const double e = lattice_clearance(c);
         corner_min = std::min(corner_min, e);
         const Eigen::Vector3d cd = c.cast<double>();

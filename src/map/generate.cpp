@@ -173,19 +173,21 @@ void indoor(VoxelGrid& grid, SplitMix64& rng) {
   Painter paint(grid);
   const Eigen::Vector3d extent = grid.bounds_max();
   const double storey = 4.0;
-  const double wall = 0.25;
+  // Walls at least one voxel thick, so that no resolution lets a wall fall between voxel centres.
+  const double wall = std::max(0.3, grid.resolution() * 1.01);
+  const double slab = wall / 2.0;
   // Outer walls and the slab between storeys (with a stairwell opening), and the roof.
   paint.box({0.0, 0.0, 0.0}, {extent.x(), extent.y(), extent.z()});
   paint.box({wall, wall, wall}, {extent.x() - wall, extent.y() - wall, extent.z() - wall},
             VoxelState::kFree);
-  paint.box({0.0, 0.0, storey - 0.125}, {extent.x(), extent.y(), storey + 0.125});
+  paint.box({0.0, 0.0, storey - slab}, {extent.x(), extent.y(), storey + slab});
   const double sx = rng.uniform(5.0, extent.x() - 10.0);
   const double sy = rng.uniform(5.0, extent.y() - 10.0);
   paint.box({sx, sy, storey - 0.5}, {sx + 4.0, sy + 4.0, storey + 0.5}, VoxelState::kFree);
   // Rooms on a 10 m grid per storey, each wall with a doorway 1.6 m wide and 2.4 m high.
   for (int level = 0; level < 2; ++level) {
-    const double z0 = level * storey + (level == 0 ? wall : 0.125);
-    const double z1 = (level + 1) * storey - 0.125;
+    const double z0 = level * storey + (level == 0 ? wall : slab);
+    const double z1 = (level + 1) * storey - slab;
     for (double wx = 10.0; wx < extent.x() - 1.0; wx += 10.0) {
       paint.box({wx - wall / 2, 0.0, z0}, {wx + wall / 2, extent.y(), z1});
       for (double wy = 0.0; wy + 10.0 <= extent.y() + 1e-9; wy += 10.0) {

@@ -6,6 +6,7 @@
 #include <charconv>
 #include <cmath>
 #include <fstream>
+#include <iostream>
 #include <iterator>
 #include <limits>
 #include <sstream>
@@ -22,6 +23,21 @@ constexpr int kTreeDepth = 16;
 constexpr int kKeyOffset = 32768;  // octomap's tree_max_val: key k is the cube [(k − 32768)·res, …)
 // Files above this size are refused before reading: no map we plan on comes close.
 constexpr std::uintmax_t kMaxFileBytes = std::uintmax_t{2} << 30;
+
+// liboctomap reports progress and problems on std::cerr; the library never prints, so its output
+// is captured for the duration of a call (and dropped: every problem it could report is checked
+// by our own validation first).
+class SilenceOctomap {
+ public:
+  SilenceOctomap() : previous_(std::cerr.rdbuf(sink_.rdbuf())) {}
+  ~SilenceOctomap() { std::cerr.rdbuf(previous_); }
+  SilenceOctomap(const SilenceOctomap&) = delete;
+  SilenceOctomap& operator=(const SilenceOctomap&) = delete;
+
+ private:
+  std::ostringstream sink_;
+  std::streambuf* previous_;
+};
 
 [[noreturn]] void bad(const std::string& name, const std::string& problem) {
   throw Error(ErrorKind::kBadInput, name + ": " + problem);
@@ -244,6 +260,7 @@ VoxelGrid load_octomap(const std::string& text, bool binary, const LoadOptions& 
   }
   octomap::OcTree tree(header.resolution);
   std::istringstream stream(std::string(data), std::ios::binary);
+  const SilenceOctomap quiet;
   if (binary) {
     tree.readBinaryData(stream);
   } else {
@@ -298,6 +315,26 @@ bool parse_ints(std::string_view line, std::int64_t* out, int count) {
   }
   while (p < end && (*p == ' ' || *p == '\t')) ++p;
   return p == end;
+}
+
+// One node of the binary stream: two bytes holding a 2-bit code per child (00 absent, 01 free
+// leaf, 10 occupied leaf, 11 inner node), then the inner children in order.
+void write_binary_node(const octomap::OcTree& tree, const octomap::OcTreeNode* node,
+                       std::ostream& out) {
+  unsigned bits = 0;
+  for (unsigned i = 0; i < 8; ++i) {
+    if (!tree.nodeChildExists(node, i)) continue;
+    const octomap::OcTreeNode* child = tree.getNodeChild(node, i);
+    const unsigned code = tree.nodeHasChildren(child) ? 3U : (tree.isNodeOccupied(child) ? 2U : 1U);
+    bits |= code << (2 * i);
+  }
+  out.put(static_cast<char>(bits & 0xFFU));
+  out.put(static_cast<char>((bits >> 8) & 0xFFU));
+  for (unsigned i = 0; i < 8; ++i) {
+    if (!tree.nodeChildExists(node, i)) continue;
+    const octomap::OcTreeNode* child = tree.getNodeChild(node, i);
+    if (tree.nodeHasChildren(child)) write_binary_node(tree, child, out);
+  }
 }
 
 }  // namespace
@@ -419,7 +456,12 @@ void write_octomap_binary(const VoxelGrid& grid, const std::filesystem::path& pa
   tree.prune();
   std::ofstream out(path, std::ios::binary);
   if (!out) throw Error(ErrorKind::kIo, path.string() + ": cannot open for writing");
-  if (!tree.writeBinaryConst(out) || !out) {
+  // The header and node stream of liboctomap's writeBinary, written here because liboctomap
+  // prints progress to stderr while writing.
+  out << kBinaryMagic << "\n# written by mavnav\nid OcTree\nsize " << tree.size()
+      << "\nres " << tree.getResolution() << "\ndata\n";
+  if (tree.getRoot() != nullptr) write_binary_node(tree, tree.getRoot(), out);
+  if (!out) {
     throw Error(ErrorKind::kIo, path.string() + ": write failed");
   }
 }
