@@ -44,5 +44,7 @@ void print_json(const nlohmann::json& document);
 using Runner = std::function<int()>;
 Runner add_info_command(CLI::App& app);
 Runner add_gen_command(CLI::App& app);
+Runner add_plan_command(CLI::App& app);
+Runner add_bench_command(CLI::App& app);
 
 }  // namespace mavnav::cli

@@ -18,6 +18,8 @@ int main(int argc, char** argv) {
   };
   add(add_info_command);
   add(add_gen_command);
+  add(add_plan_command);
+  add(add_bench_command);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

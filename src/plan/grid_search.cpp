@@ -1,0 +1,346 @@
+#include "mavnav/plan/grid_search.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <iomanip>
+#include <limits>
+#include <sstream>
+
+namespace mavnav::plan {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kSqrt2 = 1.4142135623730951;
+constexpr double kSqrt3 = 1.7320508075688772;
+
+// 3D octile distance in voxels: admissible and consistent for 1/√2/√3 moves.
+double octile(int dx, int dy, int dz) {
+  int a = std::abs(dx);
+  int b = std::abs(dy);
+  int c = std::abs(dz);
+  if (a > b) std::swap(a, b);
+  if (b > c) std::swap(b, c);
+  if (a > b) std::swap(a, b);
+  return kSqrt3 * a + kSqrt2 * (b - a) + (c - b);
+}
+
+std::string metres(double v) {
+  std::ostringstream s;
+  s << std::fixed << std::setprecision(2) << v << " m";
+  return s.str();
+}
+
+bool heap_less(double fa, double ga, std::int64_t na, double fb, double gb, std::int64_t nb) {
+  // Min-heap on f; among equal f the deeper node (larger g) first; then the lower index.
+  if (fa != fb) return fa > fb;
+  if (ga != gb) return ga < gb;
+  return na > nb;
+}
+
+}  // namespace
+
+const char* to_string(PlanStatus status) {
+  switch (status) {
+    case PlanStatus::kOk: return "ok";
+    case PlanStatus::kNoPath: return "no_path";
+    case PlanStatus::kBudgetExhausted: return "budget_exhausted";
+    case PlanStatus::kInvalidQuery: return "invalid_query";
+  }
+  return "?";
+}
+
+double path_length(const std::vector<Eigen::Vector3d>& waypoints) {
+  double length = 0.0;
+  for (std::size_t i = 1; i < waypoints.size(); ++i) length += (waypoints[i] - waypoints[i - 1]).norm();
+  return length;
+}
+
+GridSearch::GridSearch(const map::DistanceField& field) : field_(field) {
+  const map::Index3 n = field.grid().size();
+  padded_size_ = n + map::Index3::Constant(2);
+  stride_y_ = padded_size_.x();
+  stride_z_ = std::int64_t{padded_size_.x()} * padded_size_.y();
+  int m = 0;
+  for (int dz = -1; dz <= 1; ++dz) {
+    for (int dy = -1; dy <= 1; ++dy) {
+      for (int dx = -1; dx <= 1; ++dx) {
+        if (dx == 0 && dy == 0 && dz == 0) continue;
+        dir_[m] = map::Index3(dx, dy, dz);
+        offset_[m] = dx + dy * stride_y_ + dz * stride_z_;
+        const int axes = std::abs(dx) + std::abs(dy) + std::abs(dz);
+        cost_[m] = axes == 1 ? 1.0 : (axes == 2 ? kSqrt2 : kSqrt3);
+        for (int bz = std::min(0, dz); bz <= std::max(0, dz); ++bz) {
+          for (int by = std::min(0, dy); by <= std::max(0, dy); ++by) {
+            for (int bx = std::min(0, dx); bx <= std::max(0, dx); ++bx) {
+              if ((bx == 0 && by == 0 && bz == 0) || (bx == dx && by == dy && bz == dz)) continue;
+              box_[m].push_back(bx + by * stride_y_ + bz * stride_z_);
+            }
+          }
+        }
+        ++m;
+      }
+    }
+  }
+}
+
+std::int64_t GridSearch::padded_index(const map::Index3& v) const {
+  return (v.x() + 1) + (v.y() + 1) * stride_y_ + (v.z() + 1) * stride_z_;
+}
+
+map::Index3 GridSearch::unpadded(std::int64_t padded) const {
+  const auto z = static_cast<int>(padded / stride_z_);
+  const std::int64_t rest = padded - z * stride_z_;
+  return {static_cast<int>(rest % stride_y_) - 1, static_cast<int>(rest / stride_y_) - 1, z - 1};
+}
+
+const Traversability& GridSearch::traversability(double radius_m) {
+  auto& slot = by_radius_[radius_m];
+  if (slot) return *slot;
+  slot = std::make_unique<Traversability>();
+  Traversability& t = *slot;
+  t.radius_m = radius_m;
+  const map::VoxelGrid& grid = field_.grid();
+  const std::int64_t padded_count = stride_z_ * padded_size_.z();
+  t.traversable.assign(static_cast<std::size_t>(padded_count), 0);
+  for (int z = 0; z < grid.size().z(); ++z) {
+    for (int y = 0; y < grid.size().y(); ++y) {
+      const std::int64_t src = grid.linear_index(map::Index3(0, y, z));
+      const std::int64_t dst = padded_index(map::Index3(0, y, z));
+      for (int x = 0; x < grid.size().x(); ++x) {
+        const float e = field_.centre_clearance(src + x);
+        t.traversable[dst + x] = (e > 0.0F && e >= radius_m) ? 1 : 0;
+      }
+    }
+  }
+  // Components under the same move rule as the search (a breadth-first flood per component).
+  t.component.assign(static_cast<std::size_t>(padded_count), 0);
+  std::vector<std::int64_t> queue;
+  std::int32_t label = 0;
+  for (std::int64_t seed = 0; seed < padded_count; ++seed) {
+    if (!t.traversable[seed] || t.component[seed] != 0) continue;
+    ++label;
+    queue.clear();
+    queue.push_back(seed);
+    t.component[seed] = label;
+    for (std::size_t head = 0; head < queue.size(); ++head) {
+      const std::int64_t node = queue[head];
+      for (int m = 0; m < 26; ++m) {
+        const std::int64_t next = node + offset_[m];
+        if (!t.traversable[next] || t.component[next] != 0) continue;
+        bool box_clear = true;
+        for (const std::int64_t b : box_[m]) box_clear = box_clear && t.traversable[node + b];
+        if (!box_clear) continue;
+        t.component[next] = label;
+        queue.push_back(next);
+      }
+    }
+  }
+  return t;
+}
+
+PlanResult GridSearch::plan(const PlanRequest& request) {
+  const auto started = std::chrono::steady_clock::now();
+  PlanResult result;
+  const auto finish = [&](PlanStatus status, std::string reason) {
+    result.status = status;
+    result.reason = std::move(reason);
+    result.stats.plan_ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started)
+            .count();
+    if (status != PlanStatus::kOk) result.waypoints.clear();
+    return result;
+  };
+  const map::VoxelGrid& grid = field_.grid();
+  const double res = grid.resolution();
+  if (!request.start.allFinite()) return finish(PlanStatus::kInvalidQuery, "start is not finite");
+  if (!request.goal.allFinite()) return finish(PlanStatus::kInvalidQuery, "goal is not finite");
+  if (!std::isfinite(request.radius_m) || request.radius_m < 0.0) {
+    return finish(PlanStatus::kInvalidQuery, "radius must be a finite number >= 0");
+  }
+  if (request.unknown != field_.policy()) {
+    return finish(PlanStatus::kInvalidQuery,
+                  std::string("the distance field treats unknown space as ") +
+                      map::to_string(field_.policy()) + ", the query asks for " +
+                      map::to_string(request.unknown));
+  }
+  const Traversability& trav = traversability(request.radius_m);
+  // The search budget starts after the per-radius preparation, which later queries reuse.
+  const auto search_started = std::chrono::steady_clock::now();
+
+  // Resolves an endpoint to a traversable voxel whose centre it reaches by a clear segment.
+  const auto resolve = [&](const Eigen::Vector3d& p, const char* which, std::int64_t& node,
+                           std::string& problem) {
+    const map::Index3 v = grid.index_of(p);
+    if (!grid.contains(v)) {
+      std::ostringstream s;
+      s << which << " (" << p.transpose() << ") is outside the map [" << grid.bounds_min().transpose()
+        << "] .. [" << grid.bounds_max().transpose() << "]";
+      problem = s.str();
+      return false;
+    }
+    const double clearance = field_.clearance(p);
+    if (trav.traversable[padded_index(v)] &&
+        field_.segment_clear(p, grid.centre(v), request.radius_m)) {
+      node = padded_index(v);
+      return true;
+    }
+    if (request.snap_distance_m > 0.0) {
+      const int reach = static_cast<int>(std::ceil(request.snap_distance_m / res));
+      double best = kInf;
+      for (int dz = -reach; dz <= reach; ++dz) {
+        for (int dy = -reach; dy <= reach; ++dy) {
+          for (int dx = -reach; dx <= reach; ++dx) {
+            const map::Index3 w = v + map::Index3(dx, dy, dz);
+            if (!grid.contains(w) || !trav.traversable[padded_index(w)]) continue;
+            const double d = (grid.centre(w) - p).norm();
+            // Ties broken by index order (loop order) for determinism.
+            if (d <= request.snap_distance_m && d < best) {
+              best = d;
+              node = padded_index(w);
+            }
+          }
+        }
+      }
+      if (best < kInf) return true;
+    }
+    std::ostringstream s;
+    s << which << " is " << metres(clearance) << " from an obstacle, radius is "
+      << metres(request.radius_m);
+    if (grid.state(v) != map::VoxelState::kFree) s << " (it lies in a " << map::to_string(grid.state(v)) << " voxel)";
+    if (request.snap_distance_m > 0.0) {
+      s << "; no traversable voxel within the snap distance " << metres(request.snap_distance_m);
+    }
+    problem = s.str();
+    return false;
+  };
+  std::int64_t start_node = 0;
+  std::int64_t goal_node = 0;
+  std::string problem;
+  if (!resolve(request.start, "start", start_node, problem)) {
+    return finish(PlanStatus::kInvalidQuery, problem);
+  }
+  if (!resolve(request.goal, "goal", goal_node, problem)) {
+    return finish(PlanStatus::kInvalidQuery, problem);
+  }
+  if (trav.component[start_node] != trav.component[goal_node]) {
+    return finish(PlanStatus::kNoPath,
+                  "start and goal lie in different connected regions of free space at radius " +
+                      metres(request.radius_m));
+  }
+
+  // A* with the octile heuristic.
+  const std::int64_t padded_count = stride_z_ * padded_size_.z();
+  if (g_.size() != static_cast<std::size_t>(padded_count)) {
+    g_.assign(static_cast<std::size_t>(padded_count), kInf);
+    parent_.assign(static_cast<std::size_t>(padded_count), 0);
+    stamp_.assign(static_cast<std::size_t>(padded_count), 0);
+    query_ = 0;
+  }
+  query_ += 2;
+  if (query_ == 0 || query_ + 1 == 0) {  // wrapped: clear once every 2³¹ queries
+    std::fill(stamp_.begin(), stamp_.end(), 0U);
+    query_ = 2;
+  }
+  const std::uint32_t seen = query_;
+  const std::uint32_t closed = query_ + 1;
+  const map::Index3 goal_v = unpadded(goal_node);
+  const auto h = [&](const map::Index3& v) {
+    return octile(goal_v.x() - v.x(), goal_v.y() - v.y(), goal_v.z() - v.z());
+  };
+  const auto push = [&](double f, double g, std::int64_t node) {
+    heap_.push_back({f, g, node});
+    std::push_heap(heap_.begin(), heap_.end(), [](const HeapEntry& a, const HeapEntry& b) {
+      return heap_less(a.f, a.g, a.node, b.f, b.g, b.node);
+    });
+  };
+  heap_.clear();
+  g_[start_node] = 0.0;
+  stamp_[start_node] = seen;
+  push(h(unpadded(start_node)), 0.0, start_node);
+  bool found = false;
+  const double time_limit_ms = request.budget.time_ms;
+  while (!heap_.empty()) {
+    std::pop_heap(heap_.begin(), heap_.end(), [](const HeapEntry& a, const HeapEntry& b) {
+      return heap_less(a.f, a.g, a.node, b.f, b.g, b.node);
+    });
+    const HeapEntry top = heap_.back();
+    heap_.pop_back();
+    if (stamp_[top.node] == closed || top.g > g_[top.node]) continue;
+    stamp_[top.node] = closed;
+    if (top.node == goal_node) {
+      found = true;
+      break;
+    }
+    if (++result.stats.expanded >= request.budget.max_expansions) {
+      return finish(PlanStatus::kBudgetExhausted,
+                    "expansion budget of " + std::to_string(request.budget.max_expansions) +
+                        " nodes exhausted");
+    }
+    if ((result.stats.expanded & 1023) == 0 &&
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() -
+                                                  search_started)
+                .count() > time_limit_ms) {
+      return finish(PlanStatus::kBudgetExhausted,
+                    "time budget of " + std::to_string(time_limit_ms) + " ms exhausted");
+    }
+    const map::Index3 v = unpadded(top.node);
+    for (int m = 0; m < 26; ++m) {
+      const std::int64_t next = top.node + offset_[m];
+      if (!trav.traversable[next] || stamp_[next] == closed) continue;
+      bool box_clear = true;
+      for (const std::int64_t b : box_[m]) box_clear = box_clear && trav.traversable[top.node + b];
+      if (!box_clear) continue;
+      const double g = top.g + cost_[m];
+      if (stamp_[next] != seen) {
+        stamp_[next] = seen;
+        g_[next] = kInf;
+      }
+      if (g < g_[next]) {
+        g_[next] = g;
+        parent_[next] = static_cast<std::uint8_t>(m);
+        push(g + h(v + dir_[m]), g, next);
+      }
+    }
+  }
+  if (!found) {
+    // Unreachable despite equal labels cannot happen; kept as a safe answer rather than a loop.
+    return finish(PlanStatus::kNoPath, "the search space was exhausted");
+  }
+  std::vector<std::int64_t> nodes;
+  for (std::int64_t node = goal_node; node != start_node; node -= offset_[parent_[node]]) {
+    nodes.push_back(node);
+  }
+  nodes.push_back(start_node);
+  std::reverse(nodes.begin(), nodes.end());
+  result.waypoints.reserve(nodes.size() + 2);
+  result.waypoints.push_back(request.start);
+  for (const std::int64_t node : nodes) result.waypoints.push_back(grid.centre(unpadded(node)));
+  result.waypoints.push_back(request.goal);
+  // Drop zero-length segments (start or goal at a voxel centre), keep start and goal exact.
+  std::vector<Eigen::Vector3d> compact;
+  for (const auto& p : result.waypoints) {
+    if (compact.empty() || (p - compact.back()).norm() > 0.0) compact.push_back(p);
+  }
+  if (compact.size() == 1) compact.push_back(request.goal);
+  compact.front() = request.start;
+  compact.back() = request.goal;
+  result.waypoints = std::move(compact);
+  result.length_m = path_length(result.waypoints);
+  double min_clearance = kInf;
+  for (std::size_t i = 1; i < result.waypoints.size(); ++i) {
+    min_clearance = std::min(min_clearance, field_.segment_min_clearance(result.waypoints[i - 1],
+                                                                         result.waypoints[i]));
+  }
+  result.min_clearance_m = min_clearance;
+  return finish(PlanStatus::kOk, "");
+}
+
+std::vector<std::string> planner_names() { return {"astar"}; }
+
+std::unique_ptr<Planner> make_planner(const std::string& name, const map::DistanceField& field) {
+  if (name == "astar") return std::make_unique<GridSearch>(field);
+  return nullptr;
+}
+
+}  // namespace mavnav::plan
