@@ -109,7 +109,7 @@ void BM_DynamicEdt3d(benchmark::State& state, const std::string& relative, doubl
   std::vector<float> cells;
   for (auto _ : state) {
     DynamicEDT3D edt(max_cells * max_cells);
-    edt.initializeEmpty(n.x(), n.y(), n.z(), false);
+    edt.initializeEmpty(n.x(), n.y(), n.z(), true);
     for (std::int64_t i = 0; i < grid->voxel_count(); ++i) {
       if (grid->blocked(i, UnknownPolicy::kOccupied)) {
         const Index3 v = grid->index_from_linear(i);

@@ -21,12 +21,15 @@ Runner add_bench_command(CLI::App& app) {
     int every = 1;
     bool json = false;
     double tolerance = 1e-6;
+    double budget_ms = 60'000.0;
   };
   auto args = std::make_shared<Args>();
   scen->add_option("FILE", args->file, "Moving AI scenario file (.3dscen)")->required();
   scen->add_option("--planner", args->planner, "Planner")->capture_default_str();
   scen->add_option("--every", args->every, "Run every K-th scenario")->capture_default_str();
   scen->add_option("--tolerance", args->tolerance, "Relative tolerance on the optimum")
+      ->capture_default_str();
+  scen->add_option("--budget-ms", args->budget_ms, "Time budget per scenario (ms)")
       ->capture_default_str();
   scen->add_flag("--json", args->json, "One JSON document on stdout");
   return [args] {
@@ -53,6 +56,7 @@ Runner add_bench_command(CLI::App& app) {
       request.start = s.start;
       request.goal = s.goal;
       request.radius_m = 0.0;
+      request.budget.time_ms = args->budget_ms;
       const plan::PlanResult r = planner->plan(request);
       const double error = s.optimal_length > 0.0
                                ? (r.length_m - s.optimal_length) / s.optimal_length

@@ -113,8 +113,11 @@ const Traversability& GridSearch::traversability(double radius_m) {
       }
     }
   }
-  // Components under the same move rule as the search (a breadth-first flood per component).
+  // Components. Under the strict rule a diagonal move needs its whole bounding box traversable,
+  // which contains a path of face moves, so the components of the 26-connected move graph are the
+  // 6-connected components of the traversable voxels: a flood over 6 neighbours suffices.
   t.component.assign(static_cast<std::size_t>(padded_count), 0);
+  const std::int64_t face[6] = {1, -1, stride_y_, -stride_y_, stride_z_, -stride_z_};
   std::vector<std::int64_t> queue;
   std::int32_t label = 0;
   for (std::int64_t seed = 0; seed < padded_count; ++seed) {
@@ -125,12 +128,9 @@ const Traversability& GridSearch::traversability(double radius_m) {
     t.component[seed] = label;
     for (std::size_t head = 0; head < queue.size(); ++head) {
       const std::int64_t node = queue[head];
-      for (int m = 0; m < 26; ++m) {
-        const std::int64_t next = node + offset_[m];
+      for (const std::int64_t step : face) {
+        const std::int64_t next = node + step;
         if (!t.traversable[next] || t.component[next] != 0) continue;
-        bool box_clear = true;
-        for (const std::int64_t b : box_[m]) box_clear = box_clear && t.traversable[node + b];
-        if (!box_clear) continue;
         t.component[next] = label;
         queue.push_back(next);
       }

@@ -199,6 +199,8 @@ void run_scenarios(const std::string& name, int every) {
     q.start = s.start;
     q.goal = s.goal;
     q.radius_m = 0.0;
+    // Tests never depend on wall time: only the (deterministic) expansion budget applies.
+    q.budget.time_ms = std::numeric_limits<double>::infinity();
     const PlanResult r = planner.plan(q);
     ASSERT_EQ(r.status, PlanStatus::kOk) << name << " #" << i << ": " << r.reason;
     ASSERT_NEAR(r.length_m, s.optimal_length, 1e-6 * s.optimal_length) << name << " #" << i;

@@ -1,0 +1,74 @@
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "test_support.hpp"
+
+namespace mavnav {
+namespace {
+
+const std::string kMap = test::repo_path("data/euroc_power_plant_2015.bt").string();
+
+TEST(Cli, InfoJsonHasTheDocumentedKeys) {
+  const auto r = test::run_cli("info " + kMap + " --json --at 7,-17,1");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  for (const char* key : {"format", "resolution", "size", "bounds_min", "bounds_max", "free",
+                          "occupied", "unknown", "load_ms", "field_ms", "state", "clearance_m"}) {
+    EXPECT_TRUE(j.contains(key)) << key;
+  }
+  EXPECT_EQ(j["size"], nlohmann::json({200, 200, 200}));
+  EXPECT_EQ(j["state"], "free");
+}
+
+TEST(Cli, BadInputExitsTwoWithAMessage) {
+  const auto nan = test::run_cli("info " + kMap + " --at 1,nan,2", true);
+  EXPECT_EQ(nan.exit_code, 2);
+  EXPECT_NE(nan.out.find("--at"), std::string::npos) << nan.out;
+  const auto path = test::temp_path("bad.bt");
+  std::ofstream(path) << "# Octomap OcTree binary file\nid OcTree\nsize 5\nres 0.1\ndata\nxx";
+  const auto truncated = test::run_cli("info " + path.string(), true);
+  EXPECT_EQ(truncated.exit_code, 2);
+  EXPECT_NE(truncated.out.find(path.string()), std::string::npos) << truncated.out;
+  EXPECT_EQ(test::run_cli("info /nonexistent.bt").exit_code, 2);
+  EXPECT_EQ(test::run_cli("frobnicate").exit_code, 2);
+  EXPECT_EQ(test::run_cli("info " + kMap + " --memory-limit-mb 1").exit_code, 2);
+  EXPECT_EQ(test::run_cli("gen volcano --seed 1 -o /tmp/x.bt").exit_code, 2);
+}
+
+TEST(Cli, PlanExitCodesFollowTheStatus) {
+  const auto ok = test::run_cli("plan " + kMap + " --start 0,0,1 --goal -14,-8,5 --json");
+  ASSERT_EQ(ok.exit_code, 0) << ok.out;
+  const auto j = nlohmann::json::parse(ok.out);
+  EXPECT_EQ(j["status"], "ok");
+  EXPECT_EQ(j["waypoints"].front(), nlohmann::json({0.0, 0.0, 1.0}));
+  EXPECT_EQ(j["waypoints"].back(), nlohmann::json({-14.0, -8.0, 5.0}));
+  EXPECT_GE(j["min_clearance_m"].get<double>(), 0.5 - 1e-9);
+  // Inside the ground layer: invalid query, exit 2, with the reason.
+  const auto ground = test::run_cli("plan " + kMap + " --start 0,0,0.1 --goal -14,-8,5 --json");
+  EXPECT_EQ(ground.exit_code, 2);
+  EXPECT_EQ(nlohmann::json::parse(ground.out)["status"], "invalid_query");
+  const auto budget =
+      test::run_cli("plan " + kMap + " --start 0,0,1 --goal -14,-8,5 --max-expansions 10");
+  EXPECT_EQ(budget.exit_code, 4);
+}
+
+TEST(Cli, GenIsDeterministic) {
+  const auto a = test::temp_path("gen_a.bt");
+  const auto b = test::temp_path("gen_b.bt");
+  ASSERT_EQ(test::run_cli("gen forest --seed 3 --resolution 0.5 -o " + a.string()).exit_code, 0);
+  ASSERT_EQ(test::run_cli("gen forest --seed 3 --resolution 0.5 -o " + b.string()).exit_code, 0);
+  std::ifstream fa(a, std::ios::binary);
+  std::ifstream fb(b, std::ios::binary);
+  const std::string sa((std::istreambuf_iterator<char>(fa)), std::istreambuf_iterator<char>());
+  const std::string sb((std::istreambuf_iterator<char>(fb)), std::istreambuf_iterator<char>());
+  EXPECT_FALSE(sa.empty());
+  EXPECT_EQ(sa, sb);
+  const auto info = test::run_cli("info " + a.string() + " --json");
+  ASSERT_EQ(info.exit_code, 0);
+  EXPECT_EQ(nlohmann::json::parse(info.out)["size"], nlohmann::json({100, 100, 40}));
+}
+
+}  // namespace
+}  // namespace mavnav
