@@ -22,12 +22,12 @@ inline std::filesystem::path repo_path(const std::string& relative) {
 }
 
 // Skips the current test with a message when a file of ../shared/data is missing.
-#define MAVNAV_REQUIRE_SHARED(path)                                                          \
-  do {                                                                                       \
-    if (!std::filesystem::exists(path)) {                                                    \
-      GTEST_SKIP() << "shared test data not found: " << (path).string()                     \
-                   << " (expected ../shared/data next to the repository)";                  \
-    }                                                                                        \
+#define MAVNAV_REQUIRE_SHARED(path)                                        \
+  do {                                                                     \
+    if (!std::filesystem::exists(path)) {                                  \
+      GTEST_SKIP() << "shared test data not found: " << (path).string()    \
+                   << " (expected ../shared/data next to the repository)"; \
+    }                                                                      \
   } while (0)
 
 struct CommandResult {
@@ -45,7 +45,8 @@ inline CommandResult run_cli(const std::string& arguments, bool merge_stderr = f
   if (pipe == nullptr) return result;
   std::array<char, 4096> buffer{};
   std::size_t n = 0;
-  while ((n = fread(buffer.data(), 1, buffer.size(), pipe)) > 0) result.out.append(buffer.data(), n);
+  while ((n = fread(buffer.data(), 1, buffer.size(), pipe)) > 0)
+    result.out.append(buffer.data(), n);
   const int status = pclose(pipe);
   result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return result;

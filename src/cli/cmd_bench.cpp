@@ -58,9 +58,8 @@ Runner add_bench_command(CLI::App& app) {
       request.radius_m = 0.0;
       request.budget.time_ms = args->budget_ms;
       const plan::PlanResult r = planner->plan(request);
-      const double error = s.optimal_length > 0.0
-                               ? (r.length_m - s.optimal_length) / s.optimal_length
-                               : r.length_m;
+      const double error =
+          s.optimal_length > 0.0 ? (r.length_m - s.optimal_length) / s.optimal_length : r.length_m;
       const bool ok = r.status == plan::PlanStatus::kOk &&
                       (any_angle ? error <= args->tolerance : std::abs(error) <= args->tolerance);
       matched += ok ? 1 : 0;
@@ -84,16 +83,17 @@ Runner add_bench_command(CLI::App& app) {
     double total_ms = 0.0;
     for (const double t : times) total_ms += t;
     const double median = sorted.empty() ? 0.0 : sorted[sorted.size() / 2];
-    nlohmann::json summary = {{"file", args->file},
-                              {"planner", args->planner},
-                              {"scenarios", times.size()},
-                              {"matched", matched},
-                              {"worst_relative_error", worst},
-                              {"total_ms", total_ms},
-                              {"median_ms", median},
-                              {"setup_ms", setup_ms},
-                              {"expansions", expanded},
-                              {"expansions_per_s", total_ms > 0 ? expanded / (total_ms / 1e3) : 0.0}};
+    nlohmann::json summary = {
+        {"file", args->file},
+        {"planner", args->planner},
+        {"scenarios", times.size()},
+        {"matched", matched},
+        {"worst_relative_error", worst},
+        {"total_ms", total_ms},
+        {"median_ms", median},
+        {"setup_ms", setup_ms},
+        {"expansions", expanded},
+        {"expansions_per_s", total_ms > 0 ? expanded / (total_ms / 1e3) : 0.0}};
     if (args->json) {
       print_json({{"summary", summary}, {"scenarios", rows}});
     } else {

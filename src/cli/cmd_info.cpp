@@ -8,7 +8,9 @@
 namespace mavnav::cli {
 namespace {
 
-nlohmann::json vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+nlohmann::json vec(const Eigen::Vector3d& v) {
+  return {v.x(), v.y(), v.z()};
+}
 
 }  // namespace
 
@@ -77,9 +79,9 @@ Runner add_info_command(CLI::App& app) {
               << "timing      load " << load_ms << " ms, distance field " << field_ms
               << " ms (unknown = " << map::to_string(policy) << ")\n";
     if (at) {
-      std::cout << "at          [" << at->transpose() << "]: voxel " << out["index"].dump()
-                << ", " << out["state"].get<std::string>() << ", clearance "
-                << field.clearance(*at) << " m\n";
+      std::cout << "at          [" << at->transpose() << "]: voxel " << out["index"].dump() << ", "
+                << out["state"].get<std::string>() << ", clearance " << field.clearance(*at)
+                << " m\n";
     }
     return int{kOk};
   };

@@ -10,18 +10,21 @@ namespace mavnav::cli {
 
 int exit_code_for(plan::PlanStatus status) {
   switch (status) {
-    case plan::PlanStatus::kOk: return kOk;
-    case plan::PlanStatus::kNoPath: return kNoResult;
-    case plan::PlanStatus::kBudgetExhausted: return kBudgetExhausted;
-    case plan::PlanStatus::kInvalidQuery: return kBadInput;
+    case plan::PlanStatus::kOk:
+      return kOk;
+    case plan::PlanStatus::kNoPath:
+      return kNoResult;
+    case plan::PlanStatus::kBudgetExhausted:
+      return kBudgetExhausted;
+    case plan::PlanStatus::kInvalidQuery:
+      return kBadInput;
   }
   return kBadInput;
 }
 
 nlohmann::json plan_to_json(const plan::PlanResult& r, const std::string& planner, double radius) {
-  nlohmann::json out = {{"status", plan::to_string(r.status)},
-                        {"planner", planner},
-                        {"radius_m", radius}};
+  nlohmann::json out = {
+      {"status", plan::to_string(r.status)}, {"planner", planner}, {"radius_m", radius}};
   if (r.status != plan::PlanStatus::kOk) out["reason"] = r.reason;
   out["length_m"] = r.length_m;
   out["min_clearance_m"] = finite_or_null(r.min_clearance_m);
@@ -60,8 +63,9 @@ Runner add_plan_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--budget-ms", args->budget_ms, "Search time budget (ms)")->capture_default_str();
   cmd->add_option("--max-expansions", args->max_expansions, "Search expansion budget");
-  cmd->add_option("--snap", args->snap,
-                  "Move a blocked start/goal to the nearest traversable voxel within this distance (m)")
+  cmd->add_option(
+         "--snap", args->snap,
+         "Move a blocked start/goal to the nearest traversable voxel within this distance (m)")
       ->capture_default_str();
   cmd->add_flag("--json", args->json, "One JSON document on stdout");
   cmd->add_option("-o,--output", args->output, "Also write the JSON result to this file");
@@ -78,7 +82,8 @@ Runner add_plan_command(CLI::App& app) {
     const map::LoadedMap loaded = map::load_map(args->map.path, args->map.options());
     const map::DistanceField field(loaded.grid, policy);
     auto planner = plan::make_planner(args->planner, field);
-    if (!planner) throw UsageError("--planner: unknown planner '" + args->planner + "' (" + names + ")");
+    if (!planner)
+      throw UsageError("--planner: unknown planner '" + args->planner + "' (" + names + ")");
     plan::PlanRequest request;
     request.start = start;
     request.goal = goal;

@@ -79,6 +79,8 @@ nlohmann::json finite_or_null(double value) {
   return std::isfinite(value) ? nlohmann::json(value) : nlohmann::json(nullptr);
 }
 
-void print_json(const nlohmann::json& document) { std::cout << document.dump(2) << '\n'; }
+void print_json(const nlohmann::json& document) {
+  std::cout << document.dump(2) << '\n';
+}
 
 }  // namespace mavnav::cli

@@ -33,11 +33,23 @@ VehicleParams load_vehicle(const std::filesystem::path& path) {
   VehicleParams v;
   if (!root || root.IsNull()) return v;
   if (!root.IsMap()) throw Error(ErrorKind::kBadInput, file + ": expected a mapping of keys");
-  const std::set<std::string> known = {
-      "name", "body_mass_kg", "rotor_mass_kg", "rotor_count", "inertia_kg_m2", "arm_length_m",
-      "arm_angles_rad", "spin", "thrust_coefficient", "moment_coefficient",
-      "max_rotor_speed_rad_s", "motor_time_constant_up_s", "motor_time_constant_down_s",
-      "rotor_drag_coefficient", "collision_radius_m", "max_tilt_rad", "max_body_rate_rad_s"};
+  const std::set<std::string> known = {"name",
+                                       "body_mass_kg",
+                                       "rotor_mass_kg",
+                                       "rotor_count",
+                                       "inertia_kg_m2",
+                                       "arm_length_m",
+                                       "arm_angles_rad",
+                                       "spin",
+                                       "thrust_coefficient",
+                                       "moment_coefficient",
+                                       "max_rotor_speed_rad_s",
+                                       "motor_time_constant_up_s",
+                                       "motor_time_constant_down_s",
+                                       "rotor_drag_coefficient",
+                                       "collision_radius_m",
+                                       "max_tilt_rad",
+                                       "max_body_rate_rad_s"};
   try {
     for (const auto& item : root) {
       const auto key = item.first.as<std::string>();
@@ -51,7 +63,8 @@ VehicleParams load_vehicle(const std::filesystem::path& path) {
     if (root["inertia_kg_m2"]) {
       const auto i = root["inertia_kg_m2"].as<std::vector<double>>();
       if (i.size() != 3 || i[0] <= 0 || i[1] <= 0 || i[2] <= 0) {
-        throw Error(ErrorKind::kBadInput, file + ": 'inertia_kg_m2' must be three positive numbers");
+        throw Error(ErrorKind::kBadInput,
+                    file + ": 'inertia_kg_m2' must be three positive numbers");
       }
       v.inertia_kg_m2 = {i[0], i[1], i[2]};
     }
@@ -66,7 +79,8 @@ VehicleParams load_vehicle(const std::filesystem::path& path) {
       v.moment_coefficient = positive(root["moment_coefficient"], "moment_coefficient", file);
     }
     if (root["max_rotor_speed_rad_s"]) {
-      v.max_rotor_speed_rad_s = positive(root["max_rotor_speed_rad_s"], "max_rotor_speed_rad_s", file);
+      v.max_rotor_speed_rad_s =
+          positive(root["max_rotor_speed_rad_s"], "max_rotor_speed_rad_s", file);
     }
     if (root["motor_time_constant_up_s"]) {
       v.motor_time_constant_up_s =

@@ -18,7 +18,7 @@ constexpr float kInf = std::numeric_limits<float>::infinity();
 constexpr double kLatticeTolerance = 1e-9;
 
 struct LineWorkspace {
-  std::vector<int> site;          // parabola apex positions of the lower envelope
+  std::vector<int> site;           // parabola apex positions of the lower envelope
   std::vector<double> site_value;  // and their offsets f(q)
   std::vector<double> boundary;    // envelope boundaries z[k], z[k+1]
   std::vector<float> in;
@@ -30,7 +30,8 @@ struct LineWorkspace {
 // g(0) = 0 and g(n) = (|n| − ½)² otherwise (squared distance from a voxel centre to the cube n
 // voxels away along this axis). For q < j the kernel is the parabola (x − q)² at x = j − ½ and for
 // q > j at x = j + ½, so the envelope of parabolas is built once and read at half-integers; reading
-// a site at the "wrong" half-integer only overestimates, so the minimum of the three reads is exact.
+// a site at the "wrong" half-integer only overestimates, so the minimum of the three reads is
+// exact.
 void transform_line(int n, bool virtual_blocked_ends, LineWorkspace& ws) {
   auto& site = ws.site;
   auto& value = ws.site_value;
@@ -323,11 +324,12 @@ double DistanceField::segment_min_clearance(const Eigen::Vector3d& a,
   if (!a.allFinite() || !b.allFinite()) return 0.0;
   if (a == b) return clearance(a);
   double lowest = std::numeric_limits<double>::infinity();
-  walk_cells(a, b, [&](const Index3& lo, const Eigen::Vector3i& width, const Eigen::Vector3d& u0,
-                       const Eigen::Vector3d& u1, double) {
-    lowest = std::min(lowest, piece_bound(u0, u1, lo, width));
-    return 0;
-  });
+  walk_cells(a, b,
+             [&](const Index3& lo, const Eigen::Vector3i& width, const Eigen::Vector3d& u0,
+                 const Eigen::Vector3d& u1, double) {
+               lowest = std::min(lowest, piece_bound(u0, u1, lo, width));
+               return 0;
+             });
   return lowest;
 }
 
@@ -353,19 +355,20 @@ bool DistanceField::segment_clear(const Eigen::Vector3d& a, const Eigen::Vector3
     // Near an obstacle: prove the segment cell by cell until the margin opens up again.
     bool failed = false;
     double t_resume = length;
-    walk_cells(p, b, [&](const Index3& lo, const Eigen::Vector3i& width,
-                         const Eigen::Vector3d& u0, const Eigen::Vector3d& u1, double t_end) {
-      if (piece_bound(u0, u1, lo, width) < r) {
-        failed = true;
-        return 1;
-      }
-      const double reached = t + t_end * (length - t);
-      if (clearance(a + reached * dir) - r >= min_step) {
-        t_resume = reached;
-        return 1;
-      }
-      return 0;
-    });
+    walk_cells(p, b,
+               [&](const Index3& lo, const Eigen::Vector3i& width, const Eigen::Vector3d& u0,
+                   const Eigen::Vector3d& u1, double t_end) {
+                 if (piece_bound(u0, u1, lo, width) < r) {
+                   failed = true;
+                   return 1;
+                 }
+                 const double reached = t + t_end * (length - t);
+                 if (clearance(a + reached * dir) - r >= min_step) {
+                   t_resume = reached;
+                   return 1;
+                 }
+                 return 0;
+               });
     if (failed) return false;
     t = t_resume;
   }

@@ -119,8 +119,7 @@ void powerplant(VoxelGrid& grid, SplitMix64& rng) {
   paint.horizontal_cylinder(1, rack_x, 7.6, 0.3, 2.0, 48.0);
   // Pipes from the rack into the halls, east–west.
   for (int i = 0; i < halls; ++i) {
-    paint.horizontal_cylinder(0, rng.uniform(6.0, 36.0), rng.uniform(4.0, 9.0), 0.3, 18.0,
-                              rack_x);
+    paint.horizontal_cylinder(0, rng.uniform(6.0, 36.0), rng.uniform(4.0, 9.0), 0.3, 18.0, rack_x);
   }
   // A lattice gantry: two portal frames joined by beams, with diagonal-free bays to fly through.
   const double gy = rng.uniform(38.0, 44.0);
@@ -222,19 +221,24 @@ std::optional<MapKind> parse_map_kind(const std::string& name) {
 
 const char* to_string(MapKind kind) {
   switch (kind) {
-    case MapKind::kPowerplant: return "powerplant";
-    case MapKind::kForest: return "forest";
-    case MapKind::kCity: return "city";
-    case MapKind::kIndoor: return "indoor";
+    case MapKind::kPowerplant:
+      return "powerplant";
+    case MapKind::kForest:
+      return "forest";
+    case MapKind::kCity:
+      return "city";
+    case MapKind::kIndoor:
+      return "indoor";
   }
   return "?";
 }
 
-std::vector<std::string> map_kind_names() { return {"powerplant", "forest", "city", "indoor"}; }
+std::vector<std::string> map_kind_names() {
+  return {"powerplant", "forest", "city", "indoor"};
+}
 
 VoxelGrid generate_map(const GenerateOptions& options) {
-  if (!std::isfinite(options.resolution) || options.resolution < 0.05 ||
-      options.resolution > 2.0) {
+  if (!std::isfinite(options.resolution) || options.resolution < 0.05 || options.resolution > 2.0) {
     throw Error(ErrorKind::kBadInput, "generator resolution must lie in [0.05, 2] m");
   }
   SplitMix64 rng(options.seed ^ (0xA5A5A5A5ULL * (static_cast<std::uint64_t>(options.kind) + 1)));

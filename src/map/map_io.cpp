@@ -240,7 +240,8 @@ VoxelGrid expand_octree(const octomap::OcTree& tree, const LoadOptions& options,
     const VoxelState state = tree.isNodeOccupied(*it) ? VoxelState::kOccupied : VoxelState::kFree;
     for (std::int64_t z = b0[2]; z <= b1[2]; ++z) {
       for (std::int64_t y = b0[1]; y <= b1[1]; ++y) {
-        const std::int64_t row = grid.linear_index(Index3(0, static_cast<int>(y), static_cast<int>(z)));
+        const std::int64_t row =
+            grid.linear_index(Index3(0, static_cast<int>(y), static_cast<int>(z)));
         std::fill(grid.states().begin() + row + b0[0], grid.states().begin() + row + b1[0] + 1,
                   state);
       }
@@ -291,9 +292,7 @@ class LineReader {
     }
     return false;
   }
-  [[nodiscard]] std::string where() const {
-    return name_ + ":" + std::to_string(line_number_);
-  }
+  [[nodiscard]] std::string where() const { return name_ + ":" + std::to_string(line_number_); }
 
  private:
   const std::string& text_;
@@ -341,9 +340,12 @@ void write_binary_node(const octomap::OcTree& tree, const octomap::OcTreeNode* n
 
 const char* to_string(MapFormat f) {
   switch (f) {
-    case MapFormat::kOctomapBinary: return "octomap-bt";
-    case MapFormat::kOctomapFull: return "octomap-ot";
-    case MapFormat::kMovingAi3d: return "movingai-3dmap";
+    case MapFormat::kOctomapBinary:
+      return "octomap-bt";
+    case MapFormat::kOctomapFull:
+      return "octomap-ot";
+    case MapFormat::kMovingAi3d:
+      return "movingai-3dmap";
   }
   return "?";
 }
@@ -373,8 +375,8 @@ VoxelGrid parse_movingai_3dmap(const std::string& text, const std::string& name,
   if (!parse_ints(line.substr(5), dims, 3)) {
     bad(reader.where(), "bad header, expected 'voxel X Y Z' with three integers");
   }
-  if (dims[0] <= 0 || dims[1] <= 0 || dims[2] <= 0 || dims[0] > (1 << 24) ||
-      dims[1] > (1 << 24) || dims[2] > (1 << 24)) {
+  if (dims[0] <= 0 || dims[1] <= 0 || dims[2] <= 0 || dims[0] > (1 << 24) || dims[1] > (1 << 24) ||
+      dims[2] > (1 << 24)) {
     bad(reader.where(), "grid size must be between 1 and 16777216 on every axis");
   }
   const Index3 size(static_cast<int>(dims[0]), static_cast<int>(dims[1]),
@@ -458,8 +460,8 @@ void write_octomap_binary(const VoxelGrid& grid, const std::filesystem::path& pa
   if (!out) throw Error(ErrorKind::kIo, path.string() + ": cannot open for writing");
   // The header and node stream of liboctomap's writeBinary, written here because liboctomap
   // prints progress to stderr while writing.
-  out << kBinaryMagic << "\n# written by mavnav\nid OcTree\nsize " << tree.size()
-      << "\nres " << tree.getResolution() << "\ndata\n";
+  out << kBinaryMagic << "\n# written by mavnav\nid OcTree\nsize " << tree.size() << "\nres "
+      << tree.getResolution() << "\ndata\n";
   if (tree.getRoot() != nullptr) write_binary_node(tree, tree.getRoot(), out);
   if (!out) {
     throw Error(ErrorKind::kIo, path.string() + ": write failed");

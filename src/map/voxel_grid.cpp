@@ -43,9 +43,15 @@ VoxelCounts VoxelGrid::counts() const {
   VoxelCounts c;
   for (const VoxelState s : states_) {
     switch (s) {
-      case VoxelState::kFree: ++c.free; break;
-      case VoxelState::kOccupied: ++c.occupied; break;
-      case VoxelState::kUnknown: ++c.unknown; break;
+      case VoxelState::kFree:
+        ++c.free;
+        break;
+      case VoxelState::kOccupied:
+        ++c.occupied;
+        break;
+      case VoxelState::kUnknown:
+        ++c.unknown;
+        break;
     }
   }
   return c;
@@ -77,9 +83,12 @@ VoxelGrid VoxelGrid::cropped(const Eigen::AlignedBox3d& box) const {
 
 const char* to_string(VoxelState s) {
   switch (s) {
-    case VoxelState::kFree: return "free";
-    case VoxelState::kOccupied: return "occupied";
-    case VoxelState::kUnknown: return "unknown";
+    case VoxelState::kFree:
+      return "free";
+    case VoxelState::kOccupied:
+      return "occupied";
+    case VoxelState::kUnknown:
+      return "unknown";
   }
   return "?";
 }

@@ -42,17 +42,22 @@ bool heap_less(double fa, double ga, std::int64_t na, double fb, double gb, std:
 
 const char* to_string(PlanStatus status) {
   switch (status) {
-    case PlanStatus::kOk: return "ok";
-    case PlanStatus::kNoPath: return "no_path";
-    case PlanStatus::kBudgetExhausted: return "budget_exhausted";
-    case PlanStatus::kInvalidQuery: return "invalid_query";
+    case PlanStatus::kOk:
+      return "ok";
+    case PlanStatus::kNoPath:
+      return "no_path";
+    case PlanStatus::kBudgetExhausted:
+      return "budget_exhausted";
+    case PlanStatus::kInvalidQuery:
+      return "invalid_query";
   }
   return "?";
 }
 
 double path_length(const std::vector<Eigen::Vector3d>& waypoints) {
   double length = 0.0;
-  for (std::size_t i = 1; i < waypoints.size(); ++i) length += (waypoints[i] - waypoints[i - 1]).norm();
+  for (std::size_t i = 1; i < waypoints.size(); ++i)
+    length += (waypoints[i] - waypoints[i - 1]).norm();
   return length;
 }
 
@@ -174,8 +179,8 @@ PlanResult GridSearch::plan(const PlanRequest& request) {
     const map::Index3 v = grid.index_of(p);
     if (!grid.contains(v)) {
       std::ostringstream s;
-      s << which << " (" << p.transpose() << ") is outside the map [" << grid.bounds_min().transpose()
-        << "] .. [" << grid.bounds_max().transpose() << "]";
+      s << which << " (" << p.transpose() << ") is outside the map ["
+        << grid.bounds_min().transpose() << "] .. [" << grid.bounds_max().transpose() << "]";
       problem = s.str();
       return false;
     }
@@ -207,7 +212,8 @@ PlanResult GridSearch::plan(const PlanRequest& request) {
     std::ostringstream s;
     s << which << " is " << metres(clearance) << " from an obstacle, radius is "
       << metres(request.radius_m);
-    if (grid.state(v) != map::VoxelState::kFree) s << " (it lies in a " << map::to_string(grid.state(v)) << " voxel)";
+    if (grid.state(v) != map::VoxelState::kFree)
+      s << " (it lies in a " << map::to_string(grid.state(v)) << " voxel)";
     if (request.snap_distance_m > 0.0) {
       s << "; no traversable voxel within the snap distance " << metres(request.snap_distance_m);
     }
@@ -278,8 +284,7 @@ PlanResult GridSearch::plan(const PlanRequest& request) {
                         " nodes exhausted");
     }
     if ((result.stats.expanded & 1023) == 0 &&
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() -
-                                                  search_started)
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - search_started)
                 .count() > time_limit_ms) {
       return finish(PlanStatus::kBudgetExhausted,
                     "time budget of " + std::to_string(time_limit_ms) + " ms exhausted");
@@ -329,14 +334,16 @@ PlanResult GridSearch::plan(const PlanRequest& request) {
   result.length_m = path_length(result.waypoints);
   double min_clearance = kInf;
   for (std::size_t i = 1; i < result.waypoints.size(); ++i) {
-    min_clearance = std::min(min_clearance, field_.segment_min_clearance(result.waypoints[i - 1],
-                                                                         result.waypoints[i]));
+    min_clearance = std::min(
+        min_clearance, field_.segment_min_clearance(result.waypoints[i - 1], result.waypoints[i]));
   }
   result.min_clearance_m = min_clearance;
   return finish(PlanStatus::kOk, "");
 }
 
-std::vector<std::string> planner_names() { return {"astar"}; }
+std::vector<std::string> planner_names() {
+  return {"astar"};
+}
 
 std::unique_ptr<Planner> make_planner(const std::string& name, const map::DistanceField& field) {
   if (name == "astar") return std::make_unique<GridSearch>(field);

@@ -38,7 +38,8 @@ ScenarioFile load_movingai_scenarios(const std::filesystem::path& path) {
     }
     double v[8];
     for (double& x : v) {
-      if (!(fields >> x) || !std::isfinite(x)) bad("expected 8 numbers 'sx sy sz gx gy gz length ratio'");
+      if (!(fields >> x) || !std::isfinite(x))
+        bad("expected 8 numbers 'sx sy sz gx gy gz length ratio'");
     }
     std::string extra;
     if (fields >> extra) bad("unexpected text after the 8 numbers");

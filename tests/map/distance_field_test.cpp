@@ -31,8 +31,8 @@ double brute_clearance(const VoxelGrid& grid, UnknownPolicy policy, const Eigen:
     for (int y = -1; y <= n.y(); ++y) {
       for (int x = -1; x <= n.x(); ++x) {
         const Index3 v(x, y, z);
-        const bool blocked = grid.contains(v) ? VoxelGrid::blocks(grid.state(v), policy)
-                                              : outside_blocked;
+        const bool blocked =
+            grid.contains(v) ? VoxelGrid::blocks(grid.state(v), policy) : outside_blocked;
         if (blocked) best = std::min(best, cube_distance(v));
       }
     }
@@ -139,8 +139,8 @@ TEST(DistanceField, EmptyWorldWithFreeOutsideIsUnbounded) {
   const VoxelGrid grid(Index3(4, 4, 4), 1.0, Eigen::Vector3d::Zero(), VoxelState::kFree);
   const DistanceField field(grid, UnknownPolicy::kFree);
   EXPECT_TRUE(std::isinf(field.centre_clearance(Index3(1, 1, 1))));
-  EXPECT_TRUE(field.segment_clear(Eigen::Vector3d(0.5, 0.5, 0.5), Eigen::Vector3d(3.5, 3.5, 3.5),
-                                  10.0));
+  EXPECT_TRUE(
+      field.segment_clear(Eigen::Vector3d(0.5, 0.5, 0.5), Eigen::Vector3d(3.5, 3.5, 3.5), 10.0));
 }
 
 TEST(DistanceField, HandWorkedWall) {
@@ -154,12 +154,12 @@ TEST(DistanceField, HandWorkedWall) {
   EXPECT_FLOAT_EQ(field.centre_clearance(Index3(8, 1, 1)), 2.5F);  // centre 8.5, wall ends at 6
   EXPECT_FLOAT_EQ(field.centre_clearance(Index3(5, 1, 1)), 0.0F);
   EXPECT_NEAR(field.clearance(Eigen::Vector3d(4.0, 1.5, 1.5)), 1.0, 1e-9);
-  EXPECT_TRUE(field.segment_clear(Eigen::Vector3d(0.5, 0.5, 0.5), Eigen::Vector3d(3.5, 2.5, 2.5),
-                                  1.5));
-  EXPECT_FALSE(field.segment_clear(Eigen::Vector3d(0.5, 0.5, 0.5), Eigen::Vector3d(4.0, 2.5, 2.5),
-                                   1.5));
-  EXPECT_FALSE(field.segment_clear(Eigen::Vector3d(2.5, 1.5, 1.5), Eigen::Vector3d(8.5, 1.5, 1.5),
-                                   0.0));
+  EXPECT_TRUE(
+      field.segment_clear(Eigen::Vector3d(0.5, 0.5, 0.5), Eigen::Vector3d(3.5, 2.5, 2.5), 1.5));
+  EXPECT_FALSE(
+      field.segment_clear(Eigen::Vector3d(0.5, 0.5, 0.5), Eigen::Vector3d(4.0, 2.5, 2.5), 1.5));
+  EXPECT_FALSE(
+      field.segment_clear(Eigen::Vector3d(2.5, 1.5, 1.5), Eigen::Vector3d(8.5, 1.5, 1.5), 0.0));
   // The gradient points away from the wall on both sides.
   EXPECT_LT(field.gradient(Eigen::Vector3d(3.7, 1.5, 1.5)).x(), 0.0);
   EXPECT_GT(field.gradient(Eigen::Vector3d(7.2, 1.5, 1.5)).x(), 0.0);
@@ -176,12 +176,13 @@ TEST(DistanceField, GridMovesBetweenTraversableCentresAreAccepted) {
     for (int y = 0; y + 1 < 12; ++y) {
       for (int x = 0; x + 1 < 12; ++x) {
         const Index3 a(x, y, z);
-        for (const Index3& d : {Index3(1, 0, 0), Index3(1, 1, 0), Index3(1, 1, 1), Index3(0, 1, 1)}) {
+        for (const Index3& d :
+             {Index3(1, 0, 0), Index3(1, 1, 0), Index3(1, 1, 1), Index3(0, 1, 1)}) {
           const Index3 b = a + d;
           bool box_ok = true;
           for (int k = 0; k < 8; ++k) {
-            const Index3 c = a + Index3((k & 1) * d.x(), ((k >> 1) & 1) * d.y(),
-                                        ((k >> 2) & 1) * d.z());
+            const Index3 c =
+                a + Index3((k & 1) * d.x(), ((k >> 1) & 1) * d.y(), ((k >> 2) & 1) * d.z());
             box_ok = box_ok && field.centre_clearance(c) >= r;
           }
           if (!box_ok) continue;

@@ -55,14 +55,14 @@ TEST(VoxelGrid, UnknownPolicyDecidesWhetherUnknownBlocks) {
 TEST(VoxelGrid, CropKeepsVoxelsTouchingTheBoxAndStaysAligned) {
   VoxelGrid grid(Index3(10, 10, 10), 1.0, Eigen::Vector3d::Zero(), VoxelState::kFree);
   grid.set_state(Index3(3, 4, 5), VoxelState::kOccupied);
-  const VoxelGrid crop = grid.cropped(Eigen::AlignedBox3d(Eigen::Vector3d(2.5, 3.5, 4.2),
-                                                          Eigen::Vector3d(4.5, 4.9, 6.0)));
+  const VoxelGrid crop = grid.cropped(
+      Eigen::AlignedBox3d(Eigen::Vector3d(2.5, 3.5, 4.2), Eigen::Vector3d(4.5, 4.9, 6.0)));
   EXPECT_EQ(crop.size(), Index3(3, 2, 3));
   EXPECT_TRUE(crop.origin().isApprox(Eigen::Vector3d(2.0, 3.0, 4.0)));
   EXPECT_EQ(crop.state(Index3(1, 1, 1)), VoxelState::kOccupied);
   EXPECT_EQ(crop.counts().occupied, 1);
-  EXPECT_THROW((void)grid.cropped(Eigen::AlignedBox3d(Eigen::Vector3d(20, 20, 20),
-                                                     Eigen::Vector3d(21, 21, 21))),
+  EXPECT_THROW((void)grid.cropped(
+                   Eigen::AlignedBox3d(Eigen::Vector3d(20, 20, 20), Eigen::Vector3d(21, 21, 21))),
                Error);
 }
 

@@ -157,8 +157,8 @@ TEST(Octomap, TruncatedAndCorruptFilesAreRejected) {
   std::ifstream in(path, std::ios::binary);
   const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   ASSERT_GT(bytes.size(), 1000U);
-  for (const std::size_t keep : {std::size_t{10}, std::size_t{120}, bytes.size() / 2,
-                                 bytes.size() - 1}) {
+  for (const std::size_t keep :
+       {std::size_t{10}, std::size_t{120}, bytes.size() / 2, bytes.size() - 1}) {
     EXPECT_EQ(load_error_kind(write_text("cut.bt", bytes.substr(0, keep))), ErrorKind::kBadInput)
         << "kept " << keep << " bytes";
   }

@@ -5,9 +5,9 @@
 #include <cstdlib>
 #include <queue>
 
+#include <fstream>
 #include "mavnav/core/error.hpp"
 #include "mavnav/map/map_io.hpp"
-#include <fstream>
 #include "mavnav/plan/scenario.hpp"
 #include "test_support.hpp"
 
@@ -16,7 +16,9 @@ namespace {
 
 using map::Index3;
 
-bool sanitized() { return std::getenv("MAVNAV_SANITIZED") != nullptr; }
+bool sanitized() {
+  return std::getenv("MAVNAV_SANITIZED") != nullptr;
+}
 
 // Independent reference: Dijkstra over explicit coordinates with the strict move rule, written
 // without the planner's padded layout, stamps or heuristic.
@@ -209,21 +211,25 @@ void run_scenarios(const std::string& name, int every) {
   ::testing::Test::RecordProperty("scenarios", ran);
 }
 
-TEST(MovingAi3d, SimpleAllScenariosOptimal) { run_scenarios("Simple.3dmap.3dscen", sanitized() ? 20 : 1); }
-TEST(MovingAi3d, ComplexSampleOptimal) { run_scenarios("Complex.3dmap.3dscen", sanitized() ? 200 : 10); }
+TEST(MovingAi3d, SimpleAllScenariosOptimal) {
+  run_scenarios("Simple.3dmap.3dscen", sanitized() ? 20 : 1);
+}
+TEST(MovingAi3d, ComplexSampleOptimal) {
+  run_scenarios("Complex.3dmap.3dscen", sanitized() ? 200 : 10);
+}
 // DA1 and BC1 hold 62 M and 67 M voxels: a sample of 100 each keeps the suite short for now.
-TEST(MovingAi3d, DA1SampleOptimal) { run_scenarios("DA1.3dmap.3dscen", sanitized() ? 1000 : 100); }
-TEST(MovingAi3d, BC1SampleOptimal) { run_scenarios("BC1.3dmap.3dscen", sanitized() ? 1000 : 100); }
+TEST(MovingAi3d, DA1SampleOptimal) {
+  run_scenarios("DA1.3dmap.3dscen", sanitized() ? 1000 : 100);
+}
+TEST(MovingAi3d, BC1SampleOptimal) {
+  run_scenarios("BC1.3dmap.3dscen", sanitized() ? 1000 : 100);
+}
 
 TEST(MovingAi3d, ScenarioParserRejectsMalformedFiles) {
   const auto path = test::temp_path("bad.3dscen");
-  {
-    std::ofstream(path) << "version 1\nmap.3dmap\n1 2 3 4 5 6 7\n";
-  }
+  { std::ofstream(path) << "version 1\nmap.3dmap\n1 2 3 4 5 6 7\n"; }
   EXPECT_THROW((void)load_movingai_scenarios(path), Error);
-  {
-    std::ofstream(path) << "version 2\n";
-  }
+  { std::ofstream(path) << "version 2\n"; }
   EXPECT_THROW((void)load_movingai_scenarios(path), Error);
 }
 

@@ -1,8 +1,9 @@
 // Errors raised by the mavnav library.
 //
-// The library never prints and never exits: it reports bad input (malformed files, NaN, out-of-range
-// numbers, maps too large for the memory limit) by throwing mavnav::Error, whose kind lets a caller
-// (the CLI) map it to an exit code, and whose message names the file or argument and the problem.
+// The library never prints and never exits: it reports bad input (malformed files, NaN,
+// out-of-range numbers, maps too large for the memory limit) by throwing mavnav::Error, whose kind
+// lets a caller (the CLI) map it to an exit code, and whose message names the file or argument and
+// the problem.
 #pragma once
 
 #include <stdexcept>

@@ -18,7 +18,7 @@ struct VehicleParams {
   Eigen::Vector3d inertia_kg_m2{0.0347563, 0.0458929, 0.0977};  // diagonal, body frame
   double arm_length_m = 0.215;
   // Arm angles from body x, counter-clockwise (rad), and spin direction (+1 ccw, −1 cw) per rotor.
-  std::vector<double> arm_angles_rad{0.5235987755982988,  1.5707963267948966, 2.6179938779693427,
+  std::vector<double> arm_angles_rad{0.5235987755982988,  1.5707963267948966,  2.6179938779693427,
                                      -2.6179938779693427, -1.5707963267948966, -0.5235987755982988};
   std::vector<int> spin{1, -1, 1, -1, 1, -1};
   double thrust_coefficient = 8.54858e-6;  // F = k_f·ω² (N·s²)
@@ -27,7 +27,7 @@ struct VehicleParams {
   double motor_time_constant_up_s = 0.0125;
   double motor_time_constant_down_s = 0.025;
   double rotor_drag_coefficient = 8.06428e-5;
-  double collision_radius_m = 0.33;  // sphere enclosing arms and rotors
+  double collision_radius_m = 0.33;          // sphere enclosing arms and rotors
   double max_tilt_rad = 0.7853981633974483;  // 45°: kept by trajectories, below the controller's
   double max_body_rate_rad_s = 3.0;
 

@@ -24,7 +24,7 @@ enum class PlanStatus { kOk, kNoPath, kBudgetExhausted, kInvalidQuery };
 const char* to_string(PlanStatus status);
 
 struct Budget {
-  double time_ms = 10'000.0;                                        // wall time for the search
+  double time_ms = 10'000.0;  // wall time for the search
   std::int64_t max_expansions = std::numeric_limits<std::int64_t>::max();  // deterministic limit
 };
 
