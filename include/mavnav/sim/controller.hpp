@@ -1,0 +1,95 @@
+// Flight control: what the vehicle should do at time t (Setpoint, Reference) and how it does it
+// (the geometric tracking controller of Lee, Leok & McClamroch, "Geometric tracking control of a
+// quadrotor UAV on SE(3)", CDC 2010, as implemented by RotorS' lee_position_controller).
+//
+// The controller maps the estimated state and a setpoint to rotor speeds:
+//   a_cmd = a_ref + g·e3 − (k_p∘e_p + k_v∘e_v)/m      (world; RotorS' gains are in N/m, N·s/m)
+//   b3_d = a_cmd/|a_cmd|, b1 from the reference yaw, e_R = ½(R_dᵀR − RᵀR_d)^∨,
+//   α = −k_R∘e_R − k_ω∘e_ω (gains normalised by the inertia, as RotorS) + J⁻¹(ω × Jω),
+//   thrust = m·a_cmd·b3 ;
+// then allocates [J·α; thrust] to squared rotor speeds with the pseudo-inverse of the hexacopter's
+// allocation matrix. Differences from RotorS, both for safety: a_cmd's tilt is limited
+// (`max_tilt_rad`), and when a rotor would leave [0, ω_max] the yaw torque is given up first,
+// then each rotor is clamped.
+#pragma once
+
+#include <Eigen/Core>
+#include <functional>
+
+#include "mavnav/core/vehicle.hpp"
+#include "mavnav/sim/dynamics.hpp"
+
+namespace mavnav::sim {
+
+struct Setpoint {
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();      // world, m
+  Eigen::Vector3d velocity = Eigen::Vector3d::Zero();      // world, m/s
+  Eigen::Vector3d acceleration = Eigen::Vector3d::Zero();  // world, m/s²
+  double yaw_rad = 0.0;
+  double yaw_rate_rad_s = 0.0;
+};
+
+// The desired state as a function of the time since the leg started (s). After its end a
+// reference should keep returning its final, resting setpoint.
+using Reference = std::function<Setpoint(double t_since_start_s)>;
+
+// Straight line from `from` to `to` with a minimum-jerk time law s(τ) = 10τ³ − 15τ⁴ + 6τ⁵,
+// τ = t/T, T the shortest duration keeping the peak speed (1.875·L/T) and peak acceleration
+// (5.7735·L/T²) within the limits. Rest to rest; constant yaw.
+class MinimumJerkLine {
+ public:
+  // Throws mavnav::Error on non-finite points or non-positive limits.
+  MinimumJerkLine(const Eigen::Vector3d& from, const Eigen::Vector3d& to, double max_speed_m_s,
+                  double max_accel_m_s2, double yaw_rad = 0.0);
+  [[nodiscard]] Setpoint at(double t_s) const;
+  [[nodiscard]] double duration_s() const { return duration_s_; }
+
+ private:
+  Eigen::Vector3d from_;
+  Eigen::Vector3d delta_;
+  double duration_s_;
+  double yaw_rad_;
+};
+
+struct LeeGains {
+  Eigen::Vector3d position{6.0, 6.0, 6.0};  // N/m
+  Eigen::Vector3d velocity{4.7, 4.7, 4.7};  // N·s/m
+  Eigen::Vector3d attitude{3.0, 3.0, 0.035};
+  Eigen::Vector3d angular_rate{0.52, 0.52, 0.025};
+  double max_tilt_rad = 1.0471975511965976;  // 60°
+};
+
+struct ControlOutput {
+  RotorVector rotor_speed_rad_s = RotorVector::Zero();
+  Eigen::Vector3d commanded_acceleration = Eigen::Vector3d::Zero();  // a_cmd, world
+  double thrust_n = 0.0;
+  bool saturated = false;
+};
+
+class LeeController {
+ public:
+  explicit LeeController(const VehicleParams& vehicle, const LeeGains& gains = {});
+
+  // `extra_acceleration` (world, m/s²) is added to a_cmd: the safeguard's obstacle repulsion.
+  [[nodiscard]] ControlOutput compute(
+      const RigidBodyState& estimate, const Setpoint& setpoint,
+      const Eigen::Vector3d& extra_acceleration = Eigen::Vector3d::Zero()) const;
+
+  // Maps [torque (N·m); thrust (N)] to squared rotor speeds (right inverse of the allocation).
+  [[nodiscard]] const Eigen::Matrix<double, kRotorCount, 4>& mixer() const { return mixer_; }
+  [[nodiscard]] const Eigen::Matrix<double, 4, kRotorCount>& allocation() const {
+    return allocation_;
+  }
+
+ private:
+  VehicleParams vehicle_;
+  LeeGains gains_;
+  double mass_;
+  Eigen::Vector3d inertia_;
+  Eigen::Vector3d attitude_gain_;  // normalised by inertia
+  Eigen::Vector3d rate_gain_;
+  Eigen::Matrix<double, 4, kRotorCount> allocation_;
+  Eigen::Matrix<double, kRotorCount, 4> mixer_;
+};
+
+}  // namespace mavnav::sim

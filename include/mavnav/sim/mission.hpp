@@ -1,0 +1,171 @@
+// Missions: the EuRoC Task 4 flights (t4.1, t4.2, t4.3) as data, and the runner that flies one in
+// the simulator and scores it — mavnav's own judge.
+//
+// A mission starts with a settle phase (hovering at the start, or — when the start lies on the
+// ground — a vertical take-off to the first height with clearance, checked against the map), then
+// publishes its waypoints one at a time. At each publication the runner asks a LegPlanner for a
+// leg from the *estimated* position: either a time-parametrised Reference (trajectory mode) or a
+// list of waypoints flown one after another, switching when within `waypoint_switch_radius_m`
+// (the seed report's mode). Planners are plugged in through LegPlanner; StraightLinePlanner is the
+// built-in one (minimum-jerk straight lines), enough for the empty world.
+//
+// Everything runs in simulated time on one thread at a fixed physics step: the same mission,
+// config and seed give a bit-identical log and result. Planning wall time is measured and
+// reported but does not advance simulated time.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "mavnav/core/vehicle.hpp"
+#include "mavnav/map/distance_field.hpp"
+#include "mavnav/sim/controller.hpp"
+#include "mavnav/sim/dynamics.hpp"
+#include "mavnav/sim/estimator.hpp"
+#include "mavnav/sim/scoring.hpp"
+#include "mavnav/sim/sensors.hpp"
+
+namespace mavnav::sim {
+
+struct MissionWaypoint {
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();  // world, m
+  double duration_s = 60.0;                            // time until the next waypoint is published
+  double yaw_rad = 0.0;
+};
+
+struct Mission {
+  std::string name;
+  Eigen::Vector3d start_position = Eigen::Vector3d::Zero();
+  bool start_on_ground = false;  // resting, rotors stopped; take-off before the first leg
+  double settle_s = 30.0;
+  double takeoff_height_m = 1.0;  // take-off climbs at least to start.z + this
+  std::vector<MissionWaypoint> waypoints;
+  std::vector<PoseSensorParams> pose_sensors;
+  ImuParams imu;
+  WindParams wind;
+  // Map of the world (relative paths resolve against MissionConfig::data_root); empty: an empty
+  // world. The ground plane z = 0 is an obstacle in either case.
+  std::filesystem::path map_path;
+};
+
+// "t4.1", "t4.2", "t4.3". Throws mavnav::Error(kBadInput) for other names.
+Mission make_task(const std::string& name);
+std::vector<std::string> task_names();
+
+struct Leg {
+  enum class Mode { kTrajectory, kWaypoints };
+  Mode mode = Mode::kTrajectory;
+  Reference reference;      // trajectory mode: setpoint at time since the leg started
+  double duration_s = 0.0;  // trajectory mode: reference time after which it holds its end
+  std::vector<Eigen::Vector3d> waypoints;  // waypoint mode, world frame
+  double yaw_rad = 0.0;                    // waypoint mode
+};
+
+class LegPlanner {
+ public:
+  virtual ~LegPlanner() = default;
+  // A leg from the estimated position to `to`, planned at mission time t_now_s; nullopt when no
+  // leg can be found (the vehicle then holds its position until the next waypoint).
+  virtual std::optional<Leg> plan_leg(const Eigen::Vector3d& from_estimate,
+                                      const Eigen::Vector3d& to, double t_now_s) = 0;
+};
+
+// Minimum-jerk straight lines, blind to obstacles.
+class StraightLinePlanner : public LegPlanner {
+ public:
+  explicit StraightLinePlanner(double max_speed_m_s = 6.0, double max_accel_m_s2 = 5.0)
+      : max_speed_m_s_(max_speed_m_s), max_accel_m_s2_(max_accel_m_s2) {}
+  std::optional<Leg> plan_leg(const Eigen::Vector3d& from_estimate, const Eigen::Vector3d& to,
+                              double t_now_s) override;
+
+ private:
+  double max_speed_m_s_;
+  double max_accel_m_s2_;
+};
+
+struct SafeguardOptions {
+  // Repulsion from obstacles closer than influence_m, added to the commanded acceleration:
+  // gain·(influence − clearance)·∇clearance/|∇clearance| (m/s²). Off by default.
+  bool potential_field = false;
+  double influence_m = 0.75;
+  double repulsion_gain_per_s2 = 8.0;
+  // Hold position when p or p + v·horizon comes closer than the collision radius + margin (the
+  // margin absorbs the stopping overshoot, so repeated stop/replan cycles cannot creep closer);
+  // after the
+  // vehicle has stopped for `replan_after_s` the leg is re-planned from there (≤ max_replans).
+  bool emergency_stop = true;
+  double horizon_s = 0.5;
+  double margin_m = 0.2;
+  double replan_after_s = 1.0;
+  int max_replans_per_leg = 3;
+};
+
+struct MissionConfig {
+  std::uint64_t seed = 1;
+  VehicleParams vehicle;
+  double physics_rate_hz = 1000.0;  // ≥ 500; IMU and controller run at this rate
+  double log_rate_hz = 100.0;       // must divide the physics rate
+  LeeGains gains;
+  EstimatorParams estimator;
+  SafeguardOptions safeguard;
+  ScoringRules scoring;
+  double waypoint_switch_radius_m = 0.1;
+  double takeoff_speed_m_s = 1.0;
+  double takeoff_accel_m_s2 = 1.0;
+  double takeoff_margin_m = 0.2;  // clearance above the collision radius to climb to
+  double takeoff_search_m = 10.0;
+  // The world map's distance field (UnknownPolicy::kFree is the physical truth). When null and the
+  // mission names a map, it is loaded from data_root / map_path.
+  const map::DistanceField* field = nullptr;
+  std::filesystem::path data_root = ".";
+  std::size_t max_recorded_collisions = 1000;
+};
+
+struct Collision {
+  double t_s = 0.0;
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();
+  double clearance_m = 0.0;
+};
+
+struct LegStats {
+  double planning_time_s = 0.0;  // wall clock
+  bool planned = false;          // the planner returned a leg
+  int replans = 0;
+  int emergency_stops = 0;
+  double energy_j = 0.0;
+  double min_clearance_m = 0.0;
+};
+
+struct MissionResult {
+  std::string task;
+  std::uint64_t seed = 0;
+  TaskScore score;
+  std::vector<LegStats> legs;
+  double energy_j = 0.0;  // Σ_t Σ_rotors |ω|³·k_f·k_m·Δt
+  double min_clearance_m = 0.0;
+  bool collided = false;
+  std::vector<Collision> collisions;  // the first step of each contact episode
+  long collision_steps = 0;
+  double takeoff_height_m = 0.0;  // z the take-off climbed to (NaN when not on the ground)
+  double planning_time_s = 0.0;
+  int emergency_stops = 0;
+  double max_estimate_error_m = 0.0;  // |p̂ − p| after the settle phase
+  double rms_estimate_error_m = 0.0;
+  std::vector<SensorEvent> sensor_events;
+  int final_active_sensor = 0;
+  double simulated_s = 0.0;
+  std::vector<LogRow> log;
+
+  // Everything but the log, as a JSON object.
+  [[nodiscard]] std::string to_json() const;
+};
+
+// Flies the mission. Throws mavnav::Error on invalid configuration, a missing map, or a start
+// whose take-off column is blocked.
+MissionResult run_mission(const Mission& mission, const MissionConfig& config, LegPlanner& planner);
+
+}  // namespace mavnav::sim

@@ -1,0 +1,115 @@
+#include "mavnav/sim/controller.hpp"
+
+#include <Eigen/LU>
+#include <algorithm>
+#include <cmath>
+
+#include "mavnav/core/error.hpp"
+
+namespace mavnav::sim {
+
+MinimumJerkLine::MinimumJerkLine(const Eigen::Vector3d& from, const Eigen::Vector3d& to,
+                                 double max_speed_m_s, double max_accel_m_s2, double yaw_rad)
+    : from_(from), delta_(to - from), yaw_rad_(yaw_rad) {
+  if (!from.allFinite() || !to.allFinite() || !std::isfinite(yaw_rad) || !(max_speed_m_s > 0) ||
+      !(max_accel_m_s2 > 0) || !std::isfinite(max_speed_m_s) || !std::isfinite(max_accel_m_s2)) {
+    throw Error(ErrorKind::kBadInput,
+                "minimum-jerk line: points must be finite and speed/acceleration limits positive");
+  }
+  const double length = delta_.norm();
+  // Peak of ṡ is 15/8 at τ = ½; peak of s̈ is 10/√3 at τ = ½ ± √3/6.
+  duration_s_ = std::max({1.875 * length / max_speed_m_s,
+                          std::sqrt(5.773502691896258 * length / max_accel_m_s2), 1e-3});
+}
+
+Setpoint MinimumJerkLine::at(double t_s) const {
+  const double tau = std::clamp(t_s / duration_s_, 0.0, 1.0);
+  const double t2 = tau * tau;
+  const double t3 = t2 * tau;
+  const double s = t3 * (10.0 - 15.0 * tau + 6.0 * t2);
+  const double ds = 30.0 * t2 * (1.0 - 2.0 * tau + t2) / duration_s_;
+  const double dds = 60.0 * tau * (1.0 - 3.0 * tau + 2.0 * t2) / (duration_s_ * duration_s_);
+  Setpoint sp;
+  sp.position = from_ + s * delta_;
+  sp.velocity = ds * delta_;
+  sp.acceleration = dds * delta_;
+  sp.yaw_rad = yaw_rad_;
+  return sp;
+}
+
+LeeController::LeeController(const VehicleParams& vehicle, const LeeGains& gains)
+    : vehicle_(vehicle),
+      gains_(gains),
+      mass_(vehicle.total_mass_kg()),
+      inertia_(vehicle.inertia_kg_m2),
+      allocation_(allocation_matrix(vehicle)) {
+  if (!(gains.max_tilt_rad > 0) || gains.max_tilt_rad >= 1.5707963267948966) {
+    throw Error(ErrorKind::kBadInput, "controller: max tilt must lie in (0, π/2)");
+  }
+  attitude_gain_ = gains.attitude.cwiseQuotient(inertia_);
+  rate_gain_ = gains.angular_rate.cwiseQuotient(inertia_);
+  // Right pseudo-inverse Aᵀ(AAᵀ)⁻¹: the minimum-norm squared speeds for a wrench.
+  mixer_ = allocation_.transpose() * (allocation_ * allocation_.transpose()).inverse();
+}
+
+ControlOutput LeeController::compute(const RigidBodyState& x, const Setpoint& sp,
+                                     const Eigen::Vector3d& extra_acceleration) const {
+  ControlOutput out;
+  const Eigen::Vector3d position_error = x.position - sp.position;
+  const Eigen::Vector3d velocity_error = x.velocity - sp.velocity;
+  Eigen::Vector3d a_cmd = sp.acceleration + extra_acceleration -
+                          (gains_.position.cwiseProduct(position_error) +
+                           gains_.velocity.cwiseProduct(velocity_error)) /
+                              mass_;
+  a_cmd.z() += kGravity;
+  // Tilt limit: keep the vertical part (at least a tenth of g), shrink the horizontal part.
+  a_cmd.z() = std::max(a_cmd.z(), 0.1 * kGravity);
+  const double horizontal = a_cmd.head<2>().norm();
+  const double max_horizontal = a_cmd.z() * std::tan(gains_.max_tilt_rad);
+  if (horizontal > max_horizontal) a_cmd.head<2>() *= max_horizontal / horizontal;
+  out.commanded_acceleration = a_cmd;
+
+  const Eigen::Matrix3d rotation = x.attitude.toRotationMatrix();
+  const Eigen::Vector3d b3_desired = a_cmd.normalized();
+  const Eigen::Vector3d b1_heading(std::cos(sp.yaw_rad), std::sin(sp.yaw_rad), 0.0);
+  const Eigen::Vector3d b2_desired = b3_desired.cross(b1_heading).normalized();
+  Eigen::Matrix3d desired;
+  desired.col(0) = b2_desired.cross(b3_desired);
+  desired.col(1) = b2_desired;
+  desired.col(2) = b3_desired;
+  const Eigen::Matrix3d error_matrix =
+      0.5 * (desired.transpose() * rotation - rotation.transpose() * desired);
+  const Eigen::Vector3d attitude_error(error_matrix(2, 1), error_matrix(0, 2), error_matrix(1, 0));
+  const Eigen::Vector3d rate_desired =
+      rotation.transpose() * desired * Eigen::Vector3d(0.0, 0.0, sp.yaw_rate_rad_s);
+  const Eigen::Vector3d rate_error = x.body_rate - rate_desired;
+  const Eigen::Vector3d angular_acceleration =
+      -attitude_gain_.cwiseProduct(attitude_error) - rate_gain_.cwiseProduct(rate_error) +
+      x.body_rate.cross(inertia_.cwiseProduct(x.body_rate)).cwiseQuotient(inertia_);
+  out.thrust_n = std::max(0.0, mass_ * a_cmd.dot(rotation.col(2)));
+
+  const Eigen::Vector3d torque = inertia_.cwiseProduct(angular_acceleration);
+  const Eigen::Vector4d without_yaw(torque.x(), torque.y(), 0.0, out.thrust_n);
+  const RotorVector base = mixer_ * without_yaw;
+  const RotorVector yaw_part = mixer_.col(2) * torque.z();
+  const double max_sq = vehicle_.max_rotor_speed_rad_s * vehicle_.max_rotor_speed_rad_s;
+  // Largest share of the yaw torque that keeps every rotor in range (when the base allows it).
+  double yaw_share = 1.0;
+  for (int i = 0; i < kRotorCount; ++i) {
+    const double total = base[i] + yaw_part[i];
+    if (total > max_sq && yaw_part[i] > 0) {
+      yaw_share = std::min(yaw_share, std::max(0.0, (max_sq - base[i]) / yaw_part[i]));
+    } else if (total < 0 && yaw_part[i] < 0) {
+      yaw_share = std::min(yaw_share, std::max(0.0, -base[i] / yaw_part[i]));
+    }
+  }
+  out.saturated = yaw_share < 1.0;
+  for (int i = 0; i < kRotorCount; ++i) {
+    const double squared = base[i] + yaw_share * yaw_part[i];
+    if (squared < 0.0 || squared > max_sq) out.saturated = true;
+    out.rotor_speed_rad_s[i] = std::sqrt(std::clamp(squared, 0.0, max_sq));
+  }
+  return out;
+}
+
+}  // namespace mavnav::sim

@@ -1,0 +1,488 @@
+#include "mavnav/sim/mission.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "mavnav/core/error.hpp"
+#include "mavnav/map/map_io.hpp"
+
+namespace mavnav::sim {
+namespace {
+
+// Clearance of a point from the map (when there is one) and the ground plane z = 0.
+struct World {
+  const map::DistanceField* field = nullptr;
+
+  // The field's bound: conservative by up to √3/2 voxel; used on board (safeguards, take-off).
+  [[nodiscard]] double clearance(const Eigen::Vector3d& p) const {
+    const double ground = p.z();
+    return field ? std::min(ground, field->clearance(p)) : ground;
+  }
+
+  // The judge's clearance: the field's bound where it already proves ≥ `radius`, otherwise the
+  // exact distance to the nearest blocked cube within reach (a few hundred voxels), so a collision
+  // is never declared from the bound's slack alone.
+  [[nodiscard]] double true_clearance(const Eigen::Vector3d& p, double radius) const {
+    const double ground = p.z();
+    if (!field) return ground;
+    const double bound = field->clearance(p);
+    if (bound >= radius) return std::min(ground, bound);
+    const map::VoxelGrid& grid = field->grid();
+    const double reach = radius + grid.resolution();
+    const map::Index3 lo = grid.index_of(p - Eigen::Vector3d::Constant(reach));
+    const map::Index3 hi = grid.index_of(p + Eigen::Vector3d::Constant(reach));
+    double best = reach;  // nothing blocked in the box: every blocked cube is ≥ reach away
+    const double res = grid.resolution();
+    for (int z = std::max(lo.z(), 0); z <= std::min(hi.z(), grid.size().z() - 1); ++z) {
+      for (int y = std::max(lo.y(), 0); y <= std::min(hi.y(), grid.size().y() - 1); ++y) {
+        for (int x = std::max(lo.x(), 0); x <= std::min(hi.x(), grid.size().x() - 1); ++x) {
+          const map::Index3 v(x, y, z);
+          if (!grid.blocked(grid.linear_index(v), field->policy())) continue;
+          const Eigen::Vector3d cube_lo = grid.origin() + v.cast<double>() * res;
+          const Eigen::Vector3d gap =
+              (cube_lo - p)
+                  .cwiseMax(p - cube_lo.array().matrix() - Eigen::Vector3d::Constant(res))
+                  .cwiseMax(0.0);
+          best = std::min(best, gap.norm());
+        }
+      }
+    }
+    return std::min(ground, std::max(best, bound));
+  }
+
+  [[nodiscard]] Eigen::Vector3d away_from_obstacles(const Eigen::Vector3d& p) const {
+    if (!field || p.z() <= field->clearance(p)) return Eigen::Vector3d::UnitZ();
+    return field->gradient(p);
+  }
+};
+
+Mission empty_world_task(const std::string& name, int sensor_count) {
+  Mission m;
+  m.name = name;
+  m.start_position = {0.0, 0.0, 1.0};
+  m.settle_s = 30.0;
+  for (const Eigen::Vector3d& p : {Eigen::Vector3d(20, 0, 9), Eigen::Vector3d(20, 20, 1),
+                                   Eigen::Vector3d(0, 20, 9), Eigen::Vector3d(0, 0, 1)}) {
+    m.waypoints.push_back({p, 60.0, 0.0});
+  }
+  m.pose_sensors.resize(static_cast<std::size_t>(sensor_count));
+  return m;
+}
+
+std::string sensor_event_kind(SensorEvent::Kind k) {
+  switch (k) {
+    case SensorEvent::Kind::kFailed:
+      return "failed";
+    case SensorEvent::Kind::kRecovered:
+      return "recovered";
+    case SensorEvent::Kind::kActivated:
+      return "activated";
+  }
+  return "unknown";
+}
+
+nlohmann::json vec(const Eigen::Vector3d& v) {
+  return {v.x(), v.y(), v.z()};
+}
+
+}  // namespace
+
+std::vector<std::string> task_names() {
+  return {"t4.1", "t4.2", "t4.3"};
+}
+
+Mission make_task(const std::string& name) {
+  if (name == "t4.1") return empty_world_task(name, 1);
+  if (name == "t4.2") {
+    Mission m = empty_world_task(name, 2);
+    // In flight, 70 s after the settle: the active sensor's output freezes for good.
+    m.pose_sensors[0].failures.push_back(
+        {FailureKind::kFrozen, 100.0, std::numeric_limits<double>::infinity(), 0.0});
+    return m;
+  }
+  if (name == "t4.3") {
+    Mission m;
+    m.name = name;
+    m.start_position = {0.0, 0.0, 0.18};
+    m.start_on_ground = true;
+    m.settle_s = 30.0;
+    for (const Eigen::Vector3d& p : {Eigen::Vector3d(2, -27, 15), Eigen::Vector3d(20, -15, 15),
+                                     Eigen::Vector3d(25, 0, 5), Eigen::Vector3d(0, 0, 1)}) {
+      m.waypoints.push_back({p, 110.0, 0.0});
+    }
+    m.pose_sensors.resize(1);
+    m.map_path = "data/euroc_power_plant_2015.bt";
+    return m;
+  }
+  throw Error(ErrorKind::kBadInput, "unknown task '" + name + "' (expected t4.1, t4.2 or t4.3)");
+}
+
+std::optional<Leg> StraightLinePlanner::plan_leg(const Eigen::Vector3d& from_estimate,
+                                                 const Eigen::Vector3d& to, double /*t_now_s*/) {
+  const MinimumJerkLine line(from_estimate, to, max_speed_m_s_, max_accel_m_s2_);
+  Leg leg;
+  leg.mode = Leg::Mode::kTrajectory;
+  leg.duration_s = line.duration_s();
+  leg.reference = [line](double t) { return line.at(t); };
+  return leg;
+}
+
+MissionResult run_mission(const Mission& mission, const MissionConfig& config,
+                          LegPlanner& planner) {
+  if (!std::isfinite(config.physics_rate_hz) || config.physics_rate_hz < 500.0) {
+    throw Error(ErrorKind::kBadInput, "mission: physics rate must be ≥ 500 Hz");
+  }
+  const double steps_per_log_real = config.physics_rate_hz / config.log_rate_hz;
+  const long steps_per_log = std::lround(steps_per_log_real);
+  if (!(config.log_rate_hz > 0) || steps_per_log < 1 ||
+      std::abs(steps_per_log_real - static_cast<double>(steps_per_log)) > 1e-9) {
+    throw Error(ErrorKind::kBadInput, "mission: the log rate must divide the physics rate");
+  }
+  if (mission.waypoints.empty() || mission.pose_sensors.empty()) {
+    throw Error(ErrorKind::kBadInput,
+                "mission '" + mission.name + "': needs at least one waypoint and one pose sensor");
+  }
+  double total_s = mission.settle_s;
+  std::vector<double> publish_s;
+  for (const auto& w : mission.waypoints) {
+    if (!w.position.allFinite() || !(w.duration_s > 0) || !std::isfinite(w.duration_s)) {
+      throw Error(ErrorKind::kBadInput, "mission '" + mission.name +
+                                            "': waypoints need finite positions and durations > 0");
+    }
+    publish_s.push_back(total_s);
+    total_s += w.duration_s;
+  }
+  if (!(mission.settle_s >= 0) || total_s > 1e5) {
+    throw Error(ErrorKind::kBadInput, "mission '" + mission.name + "': settle ≥ 0, total ≤ 1e5 s");
+  }
+
+  // The world.
+  std::unique_ptr<map::LoadedMap> loaded;
+  std::unique_ptr<map::DistanceField> owned_field;
+  const map::DistanceField* field = config.field;
+  if (!field && !mission.map_path.empty()) {
+    const auto path =
+        mission.map_path.is_absolute() ? mission.map_path : config.data_root / mission.map_path;
+    loaded = std::make_unique<map::LoadedMap>(map::load_map(path));
+    owned_field = std::make_unique<map::DistanceField>(loaded->grid, map::UnknownPolicy::kFree);
+    field = owned_field.get();
+  }
+  const World world{field};
+  const double radius = config.vehicle.collision_radius_m;
+  const double dt = 1.0 / config.physics_rate_hz;
+  const SafeguardOptions& guard = config.safeguard;
+
+  RigidBodyState start;
+  start.position = mission.start_position;
+  Multirotor body(config.vehicle);
+  body.reset(start, mission.start_on_ground);
+  Wind wind(mission.wind, derive_seed(config.seed, 0));
+  Imu imu(mission.imu, derive_seed(config.seed, 1));
+  std::vector<PoseSensor> sensors;
+  for (std::size_t i = 0; i < mission.pose_sensors.size(); ++i) {
+    sensors.emplace_back(mission.pose_sensors[i], static_cast<int>(i),
+                         derive_seed(config.seed, 2 + i));
+  }
+  Estimator estimator(config.estimator, mission.pose_sensors, start, 0.0);
+  const LeeController controller(config.vehicle, config.gains);
+
+  MissionResult result;
+  result.task = mission.name;
+  result.seed = config.seed;
+  result.takeoff_height_m = std::numeric_limits<double>::quiet_NaN();
+
+  // Take-off: straight up to the first height with clearance, then on to the take-off height.
+  std::optional<MinimumJerkLine> takeoff;
+  if (mission.start_on_ground) {
+    // Climb in small steps out of the clearance shell of what the vehicle stands on. Clearance
+    // must keep growing on the way (within a voxel of the field's rounding): a drop means
+    // something overhead, and the column is rejected rather than flown through.
+    const double step = 0.05;
+    const double tolerance = field ? field->grid().resolution() : 1e-9;
+    const int budget = static_cast<int>(std::ceil(config.takeoff_search_m / step));
+    std::optional<Eigen::Vector3d> first_clear;
+    double best = -1.0;
+    for (int i = 0; i <= budget && !first_clear; ++i) {
+      const Eigen::Vector3d p = mission.start_position + Eigen::Vector3d(0, 0, i * step);
+      const double c = world.clearance(p);
+      if (c >= radius + config.takeoff_margin_m) {
+        first_clear = p;
+      } else if (c < best - tolerance) {
+        throw Error(ErrorKind::kBadInput, "mission '" + mission.name +
+                                              "': the take-off column above the start is blocked");
+      }
+      best = std::max(best, c);
+    }
+    if (!first_clear) {
+      throw Error(ErrorKind::kBadInput,
+                  "mission '" + mission.name + "': no height with " +
+                      std::to_string(radius + config.takeoff_margin_m) + " m clearance within " +
+                      std::to_string(config.takeoff_search_m) + " m above the start");
+    }
+    Eigen::Vector3d target = *first_clear;
+    target.z() = std::max(target.z(), mission.start_position.z() + mission.takeoff_height_m);
+    if (field && !field->segment_clear(*first_clear, target, radius)) {
+      throw Error(ErrorKind::kBadInput,
+                  "mission '" + mission.name + "': the take-off column above the start is blocked");
+    }
+    takeoff.emplace(mission.start_position, target, config.takeoff_speed_m_s,
+                    config.takeoff_accel_m_s2);
+    result.takeoff_height_m = target.z();
+  }
+
+  // Leg state.
+  int active = -1;
+  std::optional<Leg> leg;
+  double leg_start_s = 0.0;
+  std::size_t cursor = 0;
+  Setpoint hold;
+  hold.position = mission.start_position;
+  bool stopped = false;
+  double stopped_since_s = 0.0;
+  std::vector<WaypointWindow> windows;
+  const auto plan = [&](int index, double t) {
+    LegStats& stats = result.legs[static_cast<std::size_t>(index)];
+    const auto& target = mission.waypoints[static_cast<std::size_t>(index)];
+    const auto wall_start = std::chrono::steady_clock::now();
+    leg = planner.plan_leg(estimator.state().position, target.position, t);
+    const double wall =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+    stats.planning_time_s += wall;
+    result.planning_time_s += wall;
+    stats.planned = leg.has_value();
+    leg_start_s = t;
+    cursor = 0;
+    if (leg && leg->mode == Leg::Mode::kWaypoints && leg->waypoints.empty()) leg.reset();
+    if (leg && leg->mode == Leg::Mode::kTrajectory && !leg->reference) leg.reset();
+    hold = Setpoint{};
+    hold.position = estimator.state().position;
+    hold.yaw_rad = target.yaw_rad;
+  };
+
+  bool armed = world.true_clearance(mission.start_position, radius) >= radius;
+  bool in_contact = false;
+  double min_clearance = std::numeric_limits<double>::infinity();
+  double error_sq_sum = 0.0;
+  long error_samples = 0;
+  const double energy_scale =
+      config.vehicle.thrust_coefficient * config.vehicle.moment_coefficient * dt;
+
+  const auto log_row = [&](double t, const Setpoint& sp) {
+    LogRow row;
+    const RigidBodyState& s = body.state();
+    row.t_s = t;
+    row.position = s.position;
+    row.attitude_wxyz = {s.attitude.w(), s.attitude.x(), s.attitude.y(), s.attitude.z()};
+    row.velocity = s.velocity;
+    row.body_rate = s.body_rate;
+    row.estimated_position = estimator.state().position;
+    row.setpoint_position = sp.position;
+    for (int i = 0; i < kRotorCount; ++i) {
+      row.rotor_speed_rad_s[static_cast<std::size_t>(i)] = body.rotor_speeds()[i];
+    }
+    row.waypoint = active;
+    return row;
+  };
+
+  const long total_steps = std::lround(total_s / dt);
+  result.log.reserve(static_cast<std::size_t>(total_steps / steps_per_log + 2));
+  result.legs.resize(mission.waypoints.size());
+  Setpoint setpoint = hold;
+  result.log.push_back(log_row(0.0, setpoint));
+  std::size_t next = 0;
+  for (long k = 0; k < total_steps; ++k) {
+    const double t = static_cast<double>(k) * dt;
+    if (next < mission.waypoints.size() && t + 1e-9 >= publish_s[next]) {
+      active = static_cast<int>(next++);
+      windows.push_back({mission.waypoints[static_cast<std::size_t>(active)].position, t, 0.0});
+      plan(active, t);
+      stopped = false;
+      result.legs[static_cast<std::size_t>(active)].min_clearance_m =
+          std::numeric_limits<double>::infinity();
+    }
+    const RigidBodyState& estimate = estimator.state();
+
+    // Setpoint.
+    if (stopped || (active >= 0 && !leg)) {
+      setpoint = hold;
+    } else if (active < 0) {
+      setpoint = takeoff ? takeoff->at(t) : hold;
+    } else if (leg->mode == Leg::Mode::kTrajectory) {
+      double tau = t - leg_start_s;
+      if (leg->duration_s > 0) tau = std::min(tau, leg->duration_s);
+      setpoint = leg->reference(tau);
+    } else {
+      if (cursor + 1 < leg->waypoints.size() &&
+          (estimate.position - leg->waypoints[cursor]).norm() < config.waypoint_switch_radius_m) {
+        ++cursor;
+      }
+      setpoint = Setpoint{};
+      setpoint.position = leg->waypoints[cursor];
+      setpoint.yaw_rad = leg->yaw_rad;
+    }
+
+    // Safeguards (not during take-off, which starts inside the ground's clearance shell).
+    Eigen::Vector3d repulsion = Eigen::Vector3d::Zero();
+    if (active >= 0) {
+      if (guard.potential_field) {
+        const double c = world.clearance(estimate.position);
+        if (c < guard.influence_m) {
+          const Eigen::Vector3d away = world.away_from_obstacles(estimate.position);
+          const double n = away.norm();
+          if (n > 1e-9) {
+            repulsion = guard.repulsion_gain_per_s2 * (guard.influence_m - c) / n * away;
+          }
+        }
+      }
+      LegStats& stats = result.legs[static_cast<std::size_t>(active)];
+      const auto too_close = [&] {
+        const double limit = radius + guard.margin_m;
+        return world.clearance(estimate.position + guard.horizon_s * estimate.velocity) < limit ||
+               world.clearance(estimate.position) < limit;
+      };
+      if (guard.emergency_stop && !stopped && too_close()) {
+        stopped = true;
+        stopped_since_s = t;
+        hold = Setpoint{};
+        hold.position = estimate.position;
+        hold.yaw_rad = setpoint.yaw_rad;
+        setpoint = hold;
+        ++stats.emergency_stops;
+        ++result.emergency_stops;
+      } else if (stopped && t - stopped_since_s >= guard.replan_after_s &&
+                 estimate.velocity.norm() < 0.1 && stats.replans < guard.max_replans_per_leg) {
+        ++stats.replans;
+        plan(active, t);
+        stopped = false;
+      }
+    }
+
+    const ControlOutput control = controller.compute(estimate, setpoint, repulsion);
+    wind.step(dt);
+    body.step(control.rotor_speed_rad_s, wind.velocity(), dt);
+    const double t_next = static_cast<double>(k + 1) * dt;
+    const RigidBodyState& truth = body.state();
+
+    const double clearance = world.true_clearance(truth.position, radius);
+    if (!armed) {
+      armed = clearance >= radius;
+    } else {
+      min_clearance = std::min(min_clearance, clearance);
+      if (active >= 0) {
+        auto& leg_min = result.legs[static_cast<std::size_t>(active)].min_clearance_m;
+        leg_min = std::min(leg_min, clearance);
+      }
+      if (clearance < radius) {
+        if (!in_contact && result.collisions.size() < config.max_recorded_collisions) {
+          result.collisions.push_back({t_next, truth.position, clearance});
+        }
+        in_contact = true;
+        ++result.collision_steps;
+      } else {
+        in_contact = false;
+      }
+    }
+    const double power_sum = body.rotor_speeds().cwiseAbs().array().cube().sum();
+    result.energy_j += power_sum * energy_scale;
+    if (active >= 0)
+      result.legs[static_cast<std::size_t>(active)].energy_j += power_sum * energy_scale;
+
+    estimator.predict(imu.measure(t_next, body.specific_force_body(), truth.body_rate, dt), dt);
+    for (auto& sensor : sensors) {
+      if (const auto m = sensor.poll(t_next, truth)) estimator.update(*m);
+    }
+    estimator.check_timeouts(t_next);
+    if (t_next >= mission.settle_s) {
+      const double e = (estimator.state().position - truth.position).norm();
+      result.max_estimate_error_m = std::max(result.max_estimate_error_m, e);
+      error_sq_sum += e * e;
+      ++error_samples;
+    }
+    if ((k + 1) % steps_per_log == 0) {
+      result.log.push_back(log_row(t_next, setpoint));
+    }
+  }
+
+  for (std::size_t i = 0; i < windows.size(); ++i) {
+    windows[i].end_s = i + 1 < windows.size() ? windows[i + 1].published_s : total_s;
+  }
+  result.collided = result.collision_steps > 0;
+  result.min_clearance_m = min_clearance;
+  result.rms_estimate_error_m = error_samples ? std::sqrt(error_sq_sum / error_samples) : 0.0;
+  result.sensor_events = estimator.events();
+  result.final_active_sensor = estimator.active_sensor();
+  result.simulated_s = static_cast<double>(total_steps) * dt;
+  result.score = score_task(result.log, windows, result.collided, config.scoring);
+  return result;
+}
+
+std::string MissionResult::to_json() const {
+  const auto finite_or_null = [](double v) -> nlohmann::json {
+    if (std::isfinite(v)) return v;
+    return nullptr;
+  };
+  nlohmann::json j;
+  j["task"] = task;
+  j["seed"] = seed;
+  j["points"] = {{"settling", score.settling_points},
+                 {"accuracy", score.accuracy_points},
+                 {"angular_rate", score.angular_rate_points},
+                 {"total", score.total_points}};
+  j["mean_settling_time_s"] = score.mean_settling_time_s;
+  j["mean_position_rms_m"] = score.mean_position_rms_m;
+  j["mean_angular_rate_rms_rad_s"] = score.mean_angular_rate_rms_rad_s;
+  j["energy_j"] = energy_j;
+  j["min_clearance_m"] = finite_or_null(min_clearance_m);
+  j["collided"] = collided;
+  j["collision_steps"] = collision_steps;
+  nlohmann::json collisions_json = nlohmann::json::array();
+  for (const auto& c : collisions) {
+    collisions_json.push_back(
+        {{"t_s", c.t_s}, {"position", vec(c.position)}, {"clearance_m", c.clearance_m}});
+  }
+  j["collisions"] = collisions_json;
+  j["takeoff_height_m"] = finite_or_null(takeoff_height_m);
+  j["planning_time_s"] = planning_time_s;
+  j["emergency_stops"] = emergency_stops;
+  j["max_estimate_error_m"] = max_estimate_error_m;
+  j["rms_estimate_error_m"] = rms_estimate_error_m;
+  j["final_active_sensor"] = final_active_sensor;
+  j["simulated_s"] = simulated_s;
+  nlohmann::json events = nlohmann::json::array();
+  for (const auto& e : sensor_events) {
+    events.push_back({{"t_s", e.t_s},
+                      {"sensor", e.sensor},
+                      {"event", sensor_event_kind(e.kind)},
+                      {"reason", to_string(e.reason)}});
+  }
+  j["sensor_events"] = events;
+  nlohmann::json waypoints = nlohmann::json::array();
+  for (std::size_t i = 0; i < score.waypoints.size(); ++i) {
+    const auto& w = score.waypoints[i];
+    nlohmann::json item = {{"position", vec(w.position)},
+                           {"published_s", w.published_s},
+                           {"settled", w.settled},
+                           {"settling_time_s", w.settling_time_s},
+                           {"position_rms_m", w.position_rms_m},
+                           {"angular_rate_rms_rad_s", w.angular_rate_rms_rad_s},
+                           {"in_average", w.in_average}};
+    if (i < legs.size()) {
+      const auto& l = legs[i];
+      item["planning_time_s"] = l.planning_time_s;
+      item["planned"] = l.planned;
+      item["replans"] = l.replans;
+      item["emergency_stops"] = l.emergency_stops;
+      item["energy_j"] = l.energy_j;
+      item["min_clearance_m"] = finite_or_null(l.min_clearance_m);
+    }
+    waypoints.push_back(item);
+  }
+  j["waypoints"] = waypoints;
+  return j.dump(2);
+}
+
+}  // namespace mavnav::sim
