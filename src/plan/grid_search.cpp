@@ -40,27 +40,6 @@ bool heap_less(double fa, double ga, std::int64_t na, double fb, double gb, std:
 
 }  // namespace
 
-const char* to_string(PlanStatus status) {
-  switch (status) {
-    case PlanStatus::kOk:
-      return "ok";
-    case PlanStatus::kNoPath:
-      return "no_path";
-    case PlanStatus::kBudgetExhausted:
-      return "budget_exhausted";
-    case PlanStatus::kInvalidQuery:
-      return "invalid_query";
-  }
-  return "?";
-}
-
-double path_length(const std::vector<Eigen::Vector3d>& waypoints) {
-  double length = 0.0;
-  for (std::size_t i = 1; i < waypoints.size(); ++i)
-    length += (waypoints[i] - waypoints[i - 1]).norm();
-  return length;
-}
-
 GridSearch::GridSearch(const map::DistanceField& field) : field_(field) {
   const map::Index3 n = field.grid().size();
   padded_size_ = n + map::Index3::Constant(2);
@@ -144,17 +123,42 @@ const Traversability& GridSearch::traversability(double radius_m) {
   return t;
 }
 
-PlanResult GridSearch::plan(const PlanRequest& request) {
-  const auto started = std::chrono::steady_clock::now();
-  PlanResult result;
+void GridSearch::fail(const PreparedQuery& query, PlanStatus status, std::string reason,
+                      PlanResult& result) const {
+  result.status = status;
+  result.reason = std::move(reason);
+  result.waypoints.clear();
+  result.stats.plan_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - query.started)
+          .count();
+}
+
+bool GridSearch::budget_exceeded(const PreparedQuery& query, const PlanRequest& request,
+                                 std::int64_t expanded, PlanResult& result) const {
+  if (expanded >= request.budget.max_expansions) {
+    fail(
+        query, PlanStatus::kBudgetExhausted,
+        "expansion budget of " + std::to_string(request.budget.max_expansions) + " nodes exhausted",
+        result);
+    return true;
+  }
+  if ((expanded & 1023) == 0 && std::chrono::duration<double, std::milli>(
+                                    std::chrono::steady_clock::now() - query.search_started)
+                                        .count() > request.budget.time_ms) {
+    fail(query, PlanStatus::kBudgetExhausted,
+         "time budget of " + std::to_string(request.budget.time_ms) + " ms exhausted", result);
+    return true;
+  }
+  return false;
+}
+
+std::optional<GridSearch::PreparedQuery> GridSearch::prepare(const PlanRequest& request,
+                                                             PlanResult& result) {
+  PreparedQuery query;
+  query.started = std::chrono::steady_clock::now();
   const auto finish = [&](PlanStatus status, std::string reason) {
-    result.status = status;
-    result.reason = std::move(reason);
-    result.stats.plan_ms =
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started)
-            .count();
-    if (status != PlanStatus::kOk) result.waypoints.clear();
-    return result;
+    fail(query, status, std::move(reason), result);
+    return std::nullopt;
   };
   const map::VoxelGrid& grid = field_.grid();
   const double res = grid.resolution();
@@ -170,8 +174,7 @@ PlanResult GridSearch::plan(const PlanRequest& request) {
                       map::to_string(request.unknown));
   }
   const Traversability& trav = traversability(request.radius_m);
-  // The search budget starts after the per-radius preparation, which later queries reuse.
-  const auto search_started = std::chrono::steady_clock::now();
+  query.traversability = &trav;
 
   // Resolves an endpoint to a traversable voxel whose centre it reaches by a clear segment.
   const auto resolve = [&](const Eigen::Vector3d& p, const char* which, std::int64_t& node,
@@ -234,7 +237,21 @@ PlanResult GridSearch::plan(const PlanRequest& request) {
                   "start and goal lie in different connected regions of free space at radius " +
                       metres(request.radius_m));
   }
+  // The search budget starts after the per-radius preparation, which later queries reuse.
+  query.start_node = start_node;
+  query.goal_node = goal_node;
+  query.search_started = std::chrono::steady_clock::now();
+  return query;
+}
 
+PlanResult GridSearch::plan(const PlanRequest& request) {
+  PlanResult result;
+  const std::optional<PreparedQuery> prepared = prepare(request, result);
+  if (!prepared) return result;
+  const PreparedQuery& query = *prepared;
+  const Traversability& trav = *query.traversability;
+  const std::int64_t start_node = query.start_node;
+  const std::int64_t goal_node = query.goal_node;
   // A* with the octile heuristic.
   const std::int64_t padded_count = stride_z_ * padded_size_.z();
   if (g_.size() != static_cast<std::size_t>(padded_count)) {
@@ -265,7 +282,6 @@ PlanResult GridSearch::plan(const PlanRequest& request) {
   stamp_[start_node] = seen;
   push(h(unpadded(start_node)), 0.0, start_node);
   bool found = false;
-  const double time_limit_ms = request.budget.time_ms;
   while (!heap_.empty()) {
     std::pop_heap(heap_.begin(), heap_.end(), [](const HeapEntry& a, const HeapEntry& b) {
       return heap_less(a.f, a.g, a.node, b.f, b.g, b.node);
@@ -278,17 +294,7 @@ PlanResult GridSearch::plan(const PlanRequest& request) {
       found = true;
       break;
     }
-    if (++result.stats.expanded >= request.budget.max_expansions) {
-      return finish(PlanStatus::kBudgetExhausted,
-                    "expansion budget of " + std::to_string(request.budget.max_expansions) +
-                        " nodes exhausted");
-    }
-    if ((result.stats.expanded & 1023) == 0 &&
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - search_started)
-                .count() > time_limit_ms) {
-      return finish(PlanStatus::kBudgetExhausted,
-                    "time budget of " + std::to_string(time_limit_ms) + " ms exhausted");
-    }
+    if (budget_exceeded(query, request, ++result.stats.expanded, result)) return result;
     const map::Index3 v = unpadded(top.node);
     for (int m = 0; m < 26; ++m) {
       const std::int64_t next = top.node + offset_[m];
@@ -310,7 +316,8 @@ PlanResult GridSearch::plan(const PlanRequest& request) {
   }
   if (!found) {
     // Unreachable despite equal labels cannot happen; kept as a safe answer rather than a loop.
-    return finish(PlanStatus::kNoPath, "the search space was exhausted");
+    fail(query, PlanStatus::kNoPath, "the search space was exhausted", result);
+    return result;
   }
   std::vector<std::int64_t> nodes;
   for (std::int64_t node = goal_node; node != start_node; node -= offset_[parent_[node]]) {
@@ -318,6 +325,13 @@ PlanResult GridSearch::plan(const PlanRequest& request) {
   }
   nodes.push_back(start_node);
   std::reverse(nodes.begin(), nodes.end());
+  complete(request, query, nodes, result);
+  return result;
+}
+
+void GridSearch::complete(const PlanRequest& request, const PreparedQuery& query,
+                          const std::vector<std::int64_t>& nodes, PlanResult& result) const {
+  const map::VoxelGrid& grid = field_.grid();
   result.waypoints.reserve(nodes.size() + 2);
   result.waypoints.push_back(request.start);
   for (const std::int64_t node : nodes) result.waypoints.push_back(grid.centre(unpadded(node)));
@@ -338,16 +352,11 @@ PlanResult GridSearch::plan(const PlanRequest& request) {
         min_clearance, field_.segment_min_clearance(result.waypoints[i - 1], result.waypoints[i]));
   }
   result.min_clearance_m = min_clearance;
-  return finish(PlanStatus::kOk, "");
-}
-
-std::vector<std::string> planner_names() {
-  return {"astar"};
-}
-
-std::unique_ptr<Planner> make_planner(const std::string& name, const map::DistanceField& field) {
-  if (name == "astar") return std::make_unique<GridSearch>(field);
-  return nullptr;
+  result.status = PlanStatus::kOk;
+  result.reason.clear();
+  result.stats.plan_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - query.started)
+          .count();
 }
 
 }  // namespace mavnav::plan

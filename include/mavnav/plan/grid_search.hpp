@@ -9,7 +9,9 @@
 // labelled once per radius, so an unreachable goal is answered without a search.
 #pragma once
 
+#include <chrono>
 #include <map>
+#include <optional>
 
 #include "mavnav/plan/planner.hpp"
 
@@ -32,6 +34,27 @@ class GridSearch : public Planner {
   [[nodiscard]] std::int64_t padded_index(const map::Index3& v) const;
   [[nodiscard]] map::Index3 unpadded(std::int64_t padded) const;
   const Traversability& traversability(double radius_m);
+
+  // The steps every grid planner shares. prepare() validates the query, resolves start and goal to
+  // traversable voxels and rejects unreachable goals by their component; on failure it fills
+  // `result` and returns nothing. budget_exceeded() is called once per expansion. complete() turns
+  // a chain of padded voxel indices (start … goal; consecutive nodes joined by straight runs of
+  // valid moves) into the result's waypoints, length and clearance.
+  struct PreparedQuery {
+    const Traversability* traversability = nullptr;
+    std::int64_t start_node = 0;
+    std::int64_t goal_node = 0;
+    std::chrono::steady_clock::time_point started;
+    std::chrono::steady_clock::time_point search_started;
+  };
+  std::optional<PreparedQuery> prepare(const PlanRequest& request, PlanResult& result);
+  bool budget_exceeded(const PreparedQuery& query, const PlanRequest& request,
+                       std::int64_t expanded, PlanResult& result) const;
+  void complete(const PlanRequest& request, const PreparedQuery& query,
+                const std::vector<std::int64_t>& nodes, PlanResult& result) const;
+  void fail(const PreparedQuery& query, PlanStatus status, std::string reason,
+            PlanResult& result) const;
+  [[nodiscard]] const map::DistanceField& field() const { return field_; }
 
  private:
   struct HeapEntry {

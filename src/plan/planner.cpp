@@ -1,0 +1,39 @@
+// The planner registry and helpers shared by every planner.
+#include "mavnav/plan/planner.hpp"
+
+#include "mavnav/plan/grid_search.hpp"
+
+namespace mavnav::plan {
+
+const char* to_string(PlanStatus status) {
+  switch (status) {
+    case PlanStatus::kOk:
+      return "ok";
+    case PlanStatus::kNoPath:
+      return "no_path";
+    case PlanStatus::kBudgetExhausted:
+      return "budget_exhausted";
+    case PlanStatus::kInvalidQuery:
+      return "invalid_query";
+  }
+  return "?";
+}
+
+double path_length(const std::vector<Eigen::Vector3d>& waypoints) {
+  double length = 0.0;
+  for (std::size_t i = 1; i < waypoints.size(); ++i) {
+    length += (waypoints[i] - waypoints[i - 1]).norm();
+  }
+  return length;
+}
+
+std::vector<std::string> planner_names() {
+  return {"astar"};
+}
+
+std::unique_ptr<Planner> make_planner(const std::string& name, const map::DistanceField& field) {
+  if (name == "astar") return std::make_unique<GridSearch>(field);
+  return nullptr;
+}
+
+}  // namespace mavnav::plan
