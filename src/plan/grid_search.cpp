@@ -99,26 +99,70 @@ const Traversability& GridSearch::traversability(double radius_m) {
   }
   // Components. Under the strict rule a diagonal move needs its whole bounding box traversable,
   // which contains a path of face moves, so the components of the 26-connected move graph are the
-  // 6-connected components of the traversable voxels: a flood over 6 neighbours suffices.
-  t.component.assign(static_cast<std::size_t>(padded_count), 0);
-  const std::int64_t face[6] = {1, -1, stride_y_, -stride_y_, stride_z_, -stride_z_};
-  std::vector<std::int64_t> queue;
-  std::int32_t label = 0;
-  for (std::int64_t seed = 0; seed < padded_count; ++seed) {
-    if (!t.traversable[seed] || t.component[seed] != 0) continue;
-    ++label;
-    queue.clear();
-    queue.push_back(seed);
-    t.component[seed] = label;
-    for (std::size_t head = 0; head < queue.size(); ++head) {
-      const std::int64_t node = queue[head];
-      for (const std::int64_t step : face) {
-        const std::int64_t next = node + step;
-        if (!t.traversable[next] || t.component[next] != 0) continue;
-        t.component[next] = label;
-        queue.push_back(next);
+  // 6-connected components of the traversable voxels. They are found on runs of traversable voxels
+  // along x, joined by union–find with the overlapping runs of the rows below in y and in z: a few
+  // sequential passes instead of a flood over every voxel.
+  struct Run {
+    std::int64_t begin;  // padded index of the first voxel
+    std::int32_t length;
+  };
+  std::vector<Run> runs;
+  std::vector<std::int64_t> row_first(static_cast<std::size_t>(padded_size_.y()) * padded_size_.z() + 1, 0);
+  for (std::int64_t row = 0; row < std::int64_t{padded_size_.y()} * padded_size_.z(); ++row) {
+    row_first[row] = static_cast<std::int64_t>(runs.size());
+    const std::int64_t base = row * stride_y_;
+    for (int x = 0; x < padded_size_.x();) {
+      if (!t.traversable[base + x]) {
+        ++x;
+        continue;
+      }
+      const int x0 = x;
+      while (x < padded_size_.x() && t.traversable[base + x]) ++x;
+      runs.push_back({base + x0, x - x0});
+    }
+  }
+  row_first.back() = static_cast<std::int64_t>(runs.size());
+  std::vector<std::int32_t> parent(runs.size());
+  for (std::size_t i = 0; i < runs.size(); ++i) parent[i] = static_cast<std::int32_t>(i);
+  const auto find = [&](std::int32_t i) {
+    while (parent[i] != i) {
+      parent[i] = parent[parent[i]];
+      i = parent[i];
+    }
+    return i;
+  };
+  const auto unite = [&](std::int32_t a, std::int32_t b) {
+    a = find(a);
+    b = find(b);
+    if (a != b) parent[std::max(a, b)] = std::min(a, b);  // smallest index as root: deterministic
+  };
+  // Joins the runs of `row` with the overlapping runs of `other` (both scanned in x order).
+  const auto join_rows = [&](std::int64_t row, std::int64_t other) {
+    std::int64_t i = row_first[row];
+    std::int64_t j = row_first[other];
+    const std::int64_t shift = (row - other) * stride_y_;
+    while (i < row_first[row + 1] && j < row_first[other + 1]) {
+      const std::int64_t a0 = runs[i].begin - row * stride_y_;
+      const std::int64_t a1 = a0 + runs[i].length;
+      const std::int64_t b0 = runs[j].begin + shift - row * stride_y_;
+      const std::int64_t b1 = b0 + runs[j].length;
+      if (a0 < b1 && b0 < a1) unite(static_cast<std::int32_t>(i), static_cast<std::int32_t>(j));
+      if (a1 < b1) {
+        ++i;
+      } else {
+        ++j;
       }
     }
+  };
+  const std::int64_t rows_per_plane = padded_size_.y();
+  for (std::int64_t row = 0; row < std::int64_t{padded_size_.y()} * padded_size_.z(); ++row) {
+    if (row % rows_per_plane != 0) join_rows(row, row - 1);
+    if (row >= rows_per_plane) join_rows(row, row - rows_per_plane);
+  }
+  t.component.assign(static_cast<std::size_t>(padded_count), 0);
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    const std::int32_t label = find(static_cast<std::int32_t>(i)) + 1;
+    std::fill_n(t.component.begin() + runs[i].begin, runs[i].length, label);
   }
   return t;
 }
