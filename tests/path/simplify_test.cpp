@@ -1,0 +1,90 @@
+#include "mavnav/path/simplify.hpp"
+
+#include <gtest/gtest.h>
+
+#include <numbers>
+
+#include "mavnav/map/generate.hpp"
+#include "mavnav/plan/planner.hpp"
+#include "test_support.hpp"
+
+namespace mavnav::path {
+namespace {
+
+using map::Index3;
+
+TEST(Collinear, RemovesOnlyInteriorPointsOnTheLine) {
+  const Path p{{0, 0, 0}, {1, 0, 0}, {2, 0, 0}, {2, 1, 0}, {2, 2, 0}, {3, 3, 0}, {4, 4, 0}};
+  const Path q = remove_collinear(p);
+  const Path expected{{0, 0, 0}, {2, 0, 0}, {2, 2, 0}, {4, 4, 0}};
+  EXPECT_EQ(q, expected);
+  // A point that doubles back is not "between" its neighbours and stays.
+  const Path back{{0, 0, 0}, {2, 0, 0}, {1, 0, 0}};
+  EXPECT_EQ(remove_collinear(back).size(), 3U);
+}
+
+TEST(Metrics, HandWorkedLengthAndTurn) {
+  const map::VoxelGrid grid(Index3(10, 10, 10), 1.0, Eigen::Vector3d::Zero(),
+                            map::VoxelState::kFree);
+  const map::DistanceField field(grid, map::UnknownPolicy::kFree);
+  const PathMetrics m = measure({{1, 1, 1}, {4, 1, 1}, {4, 5, 1}}, field);
+  EXPECT_DOUBLE_EQ(m.length_m, 7.0);
+  EXPECT_NEAR(m.total_turn_rad, std::numbers::pi / 2, 1e-12);
+  EXPECT_EQ(m.waypoints, 3);
+}
+
+TEST(Verifier, RejectsBrokenPaths) {
+  map::VoxelGrid grid(Index3(10, 10, 3), 1.0, Eigen::Vector3d::Zero(), map::VoxelState::kFree);
+  for (int z = 0; z < 3; ++z) grid.set_state(Index3(5, 5, z), map::VoxelState::kOccupied);
+  const map::DistanceField field(grid, map::UnknownPolicy::kFree);
+  const Eigen::Vector3d a(1.5, 5.5, 1.5);
+  const Eigen::Vector3d b(8.5, 5.5, 1.5);
+  EXPECT_NE(verify({a, b}, a, b, field, 0.0), "");  // through the column
+  EXPECT_EQ(verify({a, {5.5, 8.5, 1.5}, b}, a, b, field, 0.5), "");
+  EXPECT_NE(verify({a, {5.5, 6.6, 1.5}, b}, a, b, field, 0.5), "");  // grazes the column
+  EXPECT_NE(verify({a, b}, b, a, field, 0.0), "");                   // wrong endpoints
+  EXPECT_NE(verify({a}, a, a, field, 0.0), "");
+}
+
+TEST(Shortcut, NeverLongerNeverUnsafeOnPlannedPaths) {
+  int checked = 0;
+  double total_ratio = 0.0;
+  for (const auto kind : {map::MapKind::kForest, map::MapKind::kIndoor, map::MapKind::kCity}) {
+    const map::VoxelGrid grid = map::generate_map({kind, 5, 0.5});
+    const map::DistanceField field(grid, map::UnknownPolicy::kOccupied);
+    auto planner = plan::make_planner("astar", field);
+    map::SplitMix64 rng(static_cast<std::uint64_t>(kind) + 1);
+    const Eigen::Vector3d lo = grid.bounds_min();
+    const Eigen::Vector3d hi = grid.bounds_max();
+    for (int i = 0; i < 40; ++i) {
+      plan::PlanRequest q;
+      q.radius_m = 0.5;
+      q.budget.time_ms = std::numeric_limits<double>::infinity();
+      const auto random_point = [&] {
+        return Eigen::Vector3d(rng.uniform(lo.x() + 1, hi.x() - 1),
+                               rng.uniform(lo.y() + 1, hi.y() - 1),
+                               rng.uniform(1.0, std::min(hi.z() - 1, 6.0)));
+      };
+      q.start = random_point();
+      q.goal = random_point();
+      const plan::PlanResult r = planner->plan(q);
+      if (r.status != plan::PlanStatus::kOk) continue;
+      ++checked;
+      ASSERT_EQ(verify(r.waypoints, q.start, q.goal, field, q.radius_m), "");
+      const Path collinear = remove_collinear(r.waypoints);
+      EXPECT_NEAR(measure(collinear, field).length_m, r.length_m, 1e-9);
+      const Path shorter = shortcut(r.waypoints, field, q.radius_m);
+      EXPECT_EQ(verify(shorter, q.start, q.goal, field, q.radius_m), "");
+      const double length = measure(shorter, field).length_m;
+      EXPECT_LE(length, r.length_m + 1e-9);
+      EXPECT_GE(length, (q.goal - q.start).norm() - 1e-9);
+      EXPECT_LE(shorter.size(), r.waypoints.size());
+      total_ratio += length / r.length_m;
+    }
+  }
+  EXPECT_GT(checked, 15);
+  EXPECT_LT(total_ratio / checked, 1.0) << "shortcutting shortened nothing on average";
+}
+
+}  // namespace
+}  // namespace mavnav::path
