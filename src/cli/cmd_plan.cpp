@@ -4,7 +4,11 @@
 #include <iostream>
 
 #include "common.hpp"
+#include "mavnav/core/vehicle.hpp"
+#include "mavnav/path/simplify.hpp"
 #include "mavnav/plan/planner.hpp"
+#include "mavnav/traj/min_snap.hpp"
+#include "mavnav/traj/trajectory.hpp"
 
 namespace mavnav::cli {
 
@@ -49,6 +53,13 @@ Runner add_plan_command(CLI::App& app) {
     double snap = 0.0;
     bool json = false;
     std::string output;
+    std::string simplify = "shortcut";
+    bool trajectory = false;
+    double vmax = 2.0;
+    double amax = 2.0;
+    double rate = 100.0;
+    std::string traj_out;
+    std::string vehicle;
   };
   auto args = std::make_shared<Args>();
   args->map.add_to(*cmd);
@@ -69,6 +80,17 @@ Runner add_plan_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_flag("--json", args->json, "One JSON document on stdout");
   cmd->add_option("-o,--output", args->output, "Also write the JSON result to this file");
+  cmd->add_option("--simplify", args->simplify, "Post-processing: none|collinear|shortcut")
+      ->capture_default_str();
+  cmd->add_flag("--trajectory", args->trajectory,
+                "Fit a minimum-snap trajectory within the vehicle's limits and the radius");
+  cmd->add_option("--vmax", args->vmax, "Trajectory speed limit (m/s)")->capture_default_str();
+  cmd->add_option("--amax", args->amax, "Trajectory acceleration limit (m/s²)")
+      ->capture_default_str();
+  cmd->add_option("--rate", args->rate, "Setpoint rate for --traj-out (Hz)")->capture_default_str();
+  cmd->add_option("--traj-out", args->traj_out,
+                  "Write setpoints t,x,y,z,vx,vy,vz,ax,ay,az,yaw as CSV");
+  cmd->add_option("--vehicle", args->vehicle, "Vehicle YAML (default: the AscTec Firefly)");
   return [args, names] {
     const Eigen::Vector3d start = parse_point(args->start, "--start");
     const Eigen::Vector3d goal = parse_point(args->goal, "--goal");
@@ -79,6 +101,20 @@ Runner add_plan_command(CLI::App& app) {
     if (!std::isfinite(args->budget_ms) || args->budget_ms <= 0.0) {
       throw UsageError("--budget-ms: must be a positive number");
     }
+    path::Simplification simplification{};
+    if (!path::parse_simplification(args->simplify, simplification)) {
+      throw UsageError("--simplify: expected none, collinear or shortcut, got '" + args->simplify +
+                       "'");
+    }
+    for (const auto& [value, name] :
+         {std::pair{args->vmax, "--vmax"}, std::pair{args->amax, "--amax"},
+          std::pair{args->rate, "--rate"}}) {
+      if (!std::isfinite(value) || value <= 0.0) {
+        throw UsageError(std::string(name) + ": must be a positive number");
+      }
+    }
+    const VehicleParams vehicle =
+        args->vehicle.empty() ? VehicleParams{} : load_vehicle(args->vehicle);
     const map::LoadedMap loaded = map::load_map(args->map.path, args->map.options());
     const map::DistanceField field(loaded.grid, policy);
     auto planner = plan::make_planner(args->planner, field);
@@ -92,8 +128,50 @@ Runner add_plan_command(CLI::App& app) {
     request.budget.time_ms = args->budget_ms;
     request.budget.max_expansions = args->max_expansions;
     request.snap_distance_m = args->snap;
-    const plan::PlanResult result = planner->plan(request);
-    const nlohmann::json out = plan_to_json(result, args->planner, args->radius);
+    plan::PlanResult result = planner->plan(request);
+    nlohmann::json grid_metrics;
+    if (result.status == plan::PlanStatus::kOk) {
+      const auto start_time = std::chrono::steady_clock::now();
+      const path::PathMetrics raw = path::measure(result.waypoints, field);
+      result.waypoints = path::simplify(result.waypoints, simplification, field, args->radius);
+      const path::PathMetrics simplified = path::measure(result.waypoints, field);
+      result.length_m = simplified.length_m;
+      result.min_clearance_m = simplified.min_clearance_m;
+      grid_metrics = {{"simplify", args->simplify},
+                      {"simplify_ms", milliseconds_since(start_time)},
+                      {"raw_length_m", raw.length_m},
+                      {"raw_waypoints", raw.waypoints},
+                      {"mean_clearance_m", finite_or_null(simplified.mean_clearance_m)},
+                      {"total_turn_rad", simplified.total_turn_rad},
+                      {"waypoint_count", simplified.waypoints}};
+    }
+    nlohmann::json out = plan_to_json(result, args->planner, args->radius);
+    if (!grid_metrics.is_null()) out["path"] = grid_metrics;
+    int trajectory_exit = kOk;
+    if (args->trajectory && result.status == plan::PlanStatus::kOk) {
+      traj::TrajectoryOptions options;
+      options.max_speed_m_s = args->vmax;
+      options.max_acceleration_m_s2 = args->amax;
+      options.sample_rate_hz = args->rate;
+      options.clearance_radius_m = args->radius;
+      options.vehicle = vehicle;
+      const traj::TrajectoryResult t = traj::generate_trajectory(result.waypoints, &field, options);
+      out["trajectory"] = traj::to_json(t);
+      if (t.status != traj::TrajectoryStatus::kOk) {
+        std::cerr << "mavnav plan: trajectory " << traj::to_string(t.status) << ": " << t.reason
+                  << '\n';
+        trajectory_exit = kNoResult;
+      } else if (!args->traj_out.empty()) {
+        std::ofstream csv(args->traj_out);
+        if (!csv) throw UsageError("--traj-out: cannot write " + args->traj_out);
+        traj::write_setpoints_csv(csv, t.trajectory, args->rate);
+      }
+      if (!args->json && t.status == traj::TrajectoryStatus::kOk) {
+        std::cout << std::fixed << std::setprecision(3) << "trajectory: " << t.metrics.duration_s
+                  << " s, max speed " << t.metrics.max_speed_m_s << " m/s, min clearance "
+                  << t.metrics.min_clearance_m << " m, " << t.metrics.resolves << " re-solves\n";
+      }
+    }
     if (!args->output.empty()) {
       std::ofstream file(args->output);
       if (!file) throw UsageError("-o: cannot write " + args->output);
@@ -112,7 +190,7 @@ Runner add_plan_command(CLI::App& app) {
       std::cerr << "mavnav plan: " << plan::to_string(result.status) << ": " << result.reason
                 << '\n';
     }
-    return exit_code_for(result.status);
+    return result.status == plan::PlanStatus::kOk ? trajectory_exit : exit_code_for(result.status);
   };
 }
 

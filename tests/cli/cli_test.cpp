@@ -54,6 +54,25 @@ TEST(Cli, PlanExitCodesFollowTheStatus) {
   EXPECT_EQ(budget.exit_code, 4);
 }
 
+TEST(Cli, PlanWithTrajectoryWritesSetpoints) {
+  const auto csv = test::temp_path("traj.csv");
+  const auto r =
+      test::run_cli("plan " + kMap + " --start 0,0,1 --goal -14,-8,5 --trajectory --json" +
+                    " --traj-out " + csv.string());
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["trajectory"]["status"], "ok");
+  EXPECT_GE(j["trajectory"]["min_clearance_m"].get<double>(), 0.5 - 1e-9);
+  EXPECT_LE(j["length_m"].get<double>(), j["path"]["raw_length_m"].get<double>() + 1e-9);
+  std::ifstream in(csv);
+  std::string header;
+  std::getline(in, header);
+  EXPECT_EQ(header, "t,x,y,z,vx,vy,vz,ax,ay,az,yaw");
+  EXPECT_EQ(
+      test::run_cli("plan " + kMap + " --start 0,0,1 --goal -14,-8,5 --simplify bogus").exit_code,
+      2);
+}
+
 TEST(Cli, GenIsDeterministic) {
   const auto a = test::temp_path("gen_a.bt");
   const auto b = test::temp_path("gen_b.bt");
