@@ -49,6 +49,8 @@ file(GLOB_RECURSE MAVNAV_CLI_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src
 add_executable(mavnav ${MAVNAV_CLI_SOURCES})
 target_link_libraries(mavnav PRIVATE mavnav_core mavnav_warnings CLI11::CLI11
                       nlohmann_json::nlohmann_json)
+# Where `mavnav fly` finds the bundled power plant when run from a build tree.
+target_compile_definitions(mavnav PRIVATE MAVNAV_DATA_ROOT="${PROJECT_SOURCE_DIR}")
 
 if(MAVNAV_BUILD_TESTS)
   enable_testing()

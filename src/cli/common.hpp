@@ -46,5 +46,6 @@ Runner add_info_command(CLI::App& app);
 Runner add_gen_command(CLI::App& app);
 Runner add_plan_command(CLI::App& app);
 Runner add_bench_command(CLI::App& app);
+Runner add_fly_command(CLI::App& app);
 
 }  // namespace mavnav::cli

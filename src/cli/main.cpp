@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
   add(add_gen_command);
   add(add_plan_command);
   add(add_bench_command);
+  add(add_fly_command);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -1,0 +1,53 @@
+// Pipelines: a planner, path post-processing and a trajectory generator put together as the
+// on-board leg planner the flight simulator calls whenever a waypoint is published.
+//
+// `mavnav` plans from the current state estimate to the waypoint on the planning field (unknown
+// space as occupied), shortcuts the path with the same radius, fits a minimum-snap trajectory
+// within the vehicle's limits whose every sample keeps the radius, and hands the controller that
+// trajectory; if no trajectory can be made it falls back to flying the verified path waypoint by
+// waypoint, and if no path exists it returns nothing (the vehicle holds). Never a colliding leg.
+#pragma once
+
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "mavnav/core/vehicle.hpp"
+#include "mavnav/map/distance_field.hpp"
+#include "mavnav/plan/planner.hpp"
+#include "mavnav/sim/mission.hpp"
+
+namespace mavnav::pipeline {
+
+struct PipelineOptions {
+  std::string planner = "astar";
+  double radius_m = 0.5;       // the Firefly's 0.33 m plus margin
+  double snap_m = 1.0;         // an estimate inside the margin is moved out this far at most
+  double max_speed_m_s = 2.0;  // trajectory limits
+  double max_acceleration_m_s2 = 2.0;
+  double plan_budget_ms = 5000.0;
+  VehicleParams vehicle;
+};
+
+class MavnavPipeline : public sim::LegPlanner {
+ public:
+  // `field` (the planning field) must outlive the pipeline.
+  MavnavPipeline(const map::DistanceField& field, PipelineOptions options);
+  std::optional<sim::Leg> plan_leg(const Eigen::Vector3d& from_estimate, const Eigen::Vector3d& to,
+                                   double t_now_s) override;
+  // What the last call did, for reports: "trajectory", "waypoints" or the failure reason.
+  [[nodiscard]] const std::string& last_outcome() const { return last_outcome_; }
+
+ private:
+  const map::DistanceField& field_;
+  PipelineOptions options_;
+  std::unique_ptr<plan::Planner> planner_;
+  std::string last_outcome_;
+};
+
+// A known-empty world for the tasks without a map (t4.1, t4.2): free space over the box spanned by
+// the mission's points plus `margin_m`, with the ground layer z ∈ [0, res) occupied.
+map::VoxelGrid empty_world(const sim::Mission& mission, double resolution_m = 0.25,
+                           double margin_m = 6.0);
+
+}  // namespace mavnav::pipeline

@@ -1,0 +1,85 @@
+#include "mavnav/pipeline/pipelines.hpp"
+
+#include <cmath>
+
+#include "mavnav/core/error.hpp"
+#include "mavnav/path/simplify.hpp"
+#include "mavnav/traj/min_snap.hpp"
+
+namespace mavnav::pipeline {
+
+MavnavPipeline::MavnavPipeline(const map::DistanceField& field, PipelineOptions options)
+    : field_(field),
+      options_(std::move(options)),
+      planner_(plan::make_planner(options_.planner, field)) {
+  if (!planner_) throw Error(ErrorKind::kBadInput, "unknown planner '" + options_.planner + "'");
+}
+
+std::optional<sim::Leg> MavnavPipeline::plan_leg(const Eigen::Vector3d& from_estimate,
+                                                 const Eigen::Vector3d& to, double /*t_now_s*/) {
+  plan::PlanRequest request;
+  request.start = from_estimate;
+  request.goal = to;
+  request.radius_m = options_.radius_m;
+  request.unknown = field_.policy();
+  request.snap_distance_m = options_.snap_m;
+  request.budget.time_ms = options_.plan_budget_ms;
+  const plan::PlanResult planned = planner_->plan(request);
+  if (planned.status != plan::PlanStatus::kOk) {
+    last_outcome_ = std::string(plan::to_string(planned.status)) + ": " + planned.reason;
+    return std::nullopt;
+  }
+  const path::Path route = path::shortcut(planned.waypoints, field_, options_.radius_m);
+  traj::TrajectoryOptions t;
+  t.max_speed_m_s = options_.max_speed_m_s;
+  t.max_acceleration_m_s2 = options_.max_acceleration_m_s2;
+  t.clearance_radius_m = options_.radius_m;
+  t.vehicle = options_.vehicle;
+  traj::TrajectoryResult fitted = traj::generate_trajectory(route, &field_, t);
+  sim::Leg leg;
+  if (fitted.ok()) {
+    auto trajectory = std::make_shared<const traj::Trajectory>(std::move(fitted.trajectory));
+    leg.mode = sim::Leg::Mode::kTrajectory;
+    leg.duration_s = trajectory->duration();
+    leg.reference = [trajectory](double t_s) {
+      const traj::TrajectorySample s = trajectory->sample(t_s);
+      sim::Setpoint sp;
+      sp.position = s.position;
+      sp.velocity = s.velocity;
+      sp.acceleration = s.acceleration;
+      sp.yaw_rad = s.yaw_rad;
+      sp.yaw_rate_rad_s = s.yaw_rate_rad_s;
+      return sp;
+    };
+    last_outcome_ = "trajectory";
+  } else {
+    // The path itself is verified; flying it node by node is slow but safe.
+    leg.mode = sim::Leg::Mode::kWaypoints;
+    leg.waypoints.assign(route.begin() + 1, route.end());
+    last_outcome_ = "waypoints (" + fitted.reason + ")";
+  }
+  return leg;
+}
+
+map::VoxelGrid empty_world(const sim::Mission& mission, double resolution_m, double margin_m) {
+  Eigen::Vector3d lo = mission.start_position;
+  Eigen::Vector3d hi = mission.start_position;
+  for (const auto& w : mission.waypoints) {
+    lo = lo.cwiseMin(w.position);
+    hi = hi.cwiseMax(w.position);
+  }
+  lo.head<2>().array() -= margin_m;
+  hi.array() += margin_m;
+  lo.z() = 0.0;
+  const auto snap_down = [&](double x) { return std::floor(x / resolution_m) * resolution_m; };
+  const Eigen::Vector3d origin(snap_down(lo.x()), snap_down(lo.y()), 0.0);
+  const map::Index3 size(((hi - origin) / resolution_m).array().ceil().cast<int>());
+  map::VoxelGrid grid(size, resolution_m, origin, map::VoxelState::kFree);
+  for (int y = 0; y < size.y(); ++y) {
+    for (int x = 0; x < size.x(); ++x)
+      grid.set_state(map::Index3(x, y, 0), map::VoxelState::kOccupied);
+  }
+  return grid;
+}
+
+}  // namespace mavnav::pipeline
