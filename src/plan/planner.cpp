@@ -2,6 +2,7 @@
 #include "mavnav/plan/planner.hpp"
 
 #include "mavnav/plan/grid_search.hpp"
+#include "mavnav/plan/jps.hpp"
 
 namespace mavnav::plan {
 
@@ -33,6 +34,7 @@ std::vector<std::string> planner_names() {
 
 std::unique_ptr<Planner> make_planner(const std::string& name, const map::DistanceField& field) {
   if (name == "astar") return std::make_unique<GridSearch>(field);
+  if (name == "jps") return std::make_unique<JumpPointSearch>(field);
   return nullptr;
 }
 

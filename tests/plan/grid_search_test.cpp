@@ -219,10 +219,12 @@ TEST(MovingAi3d, ComplexSampleOptimal) {
 }
 // DA1 and BC1 hold 62 M and 67 M voxels: a sample of 100 each keeps the suite short for now.
 TEST(MovingAi3d, DA1SampleOptimal) {
-  run_scenarios("DA1.3dmap.3dscen", sanitized() ? 1000 : 100);
+  if (sanitized()) GTEST_SKIP() << "62 M-voxel map: run in the Release suite only";
+  run_scenarios("DA1.3dmap.3dscen", 100);
 }
 TEST(MovingAi3d, BC1SampleOptimal) {
-  run_scenarios("BC1.3dmap.3dscen", sanitized() ? 1000 : 100);
+  if (sanitized()) GTEST_SKIP() << "67 M-voxel map: run in the Release suite only";
+  run_scenarios("BC1.3dmap.3dscen", 100);
 }
 
 TEST(MovingAi3d, ScenarioParserRejectsMalformedFiles) {

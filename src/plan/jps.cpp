@@ -1,0 +1,400 @@
+// Jump Point Search on the 26-connected grid under the strict no-corner-cutting rule.
+//
+// Why the pruning is optimal. Write a path as its sequence of moves and call move e a sub-move of
+// d when every non-zero component of e equals d's. Among the optimal paths from start to goal take
+// P*, the one whose sequence of move levels (1 = straight, 2 = face diagonal, 3 = body diagonal)
+// is lexicographically largest. (All optimal paths have the same number of moves of each level,
+// since 1, √2 and √3 are linearly independent over the rationals, so the comparison is between
+// sequences of equal length.) Look at any two consecutive moves a then b of P*, turning at voxel n
+// with p = n − a, m = n + b:
+// 1. a and b never have opposite signs on an axis: zeroing those axes in both gives a strictly
+//    cheaper pair whose bounding boxes lie inside box(n, m) ∪ box(p, n).
+// 2. If b is a sub-move of a, the turn is "natural": the ray along a spawns it.
+// 3. a straight (say +x), b = (bx, q) with q ≠ 0 in the yz plane, bx ∈ {0, 1}: the single move
+//    (1, q) (cheaper, for bx = 0) or the pair (1, q) then +x (same cost, higher level first, for
+//    bx = 1) is legal unless a voxel p + q' with q' in q's bounding box is blocked — the rest of
+//    its box lies in box(n, m). So P* turns there only if such a voxel is blocked: b is forced.
+// 4. a a face diagonal (say (ax, ay, 0)), b with bz = t ≠ 0: the body diagonal (ax, ay, t) from p,
+//    followed by (b − (0, 0, t)) if non-zero, is cheaper or equal with a higher level first, and
+//    is legal unless one of p + t·z, p + ax·x + t·z, p + ay·y + t·z is blocked. So b is forced.
+// 5. a a body diagonal: every compatible b is a sub-move, nothing is forced.
+// Hence P* is a chain of canonical runs (each move a sub-move of the previous one) joined at
+// voxels with a forced successor. The jump functions follow exactly those runs: a ray stops at the
+// goal, at a voxel with a legal forced successor, or (diagonals) where a sub-ray stops; the voxel
+// is pushed with its arrival direction and later expanded with that direction's sub-moves and
+// forced moves. Every voxel of P* where a ray stops is therefore pushed with the g of P* and the
+// arrival direction of P*; since several optimal paths may reach it from different directions,
+// each voxel keeps a mask of all directions that reached it at its best g (within a rounding
+// tolerance) and is expanded once per direction. A* over these states with the octile heuristic
+// (consistent, because a jump's cost is the cost of its grid moves) then returns an optimal path.
+#include "mavnav/plan/jps.hpp"
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <limits>
+
+#include "mavnav/core/error.hpp"
+
+namespace mavnav::plan {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kSqrt2 = 1.4142135623730951;
+constexpr double kSqrt3 = 1.7320508075688772;
+constexpr std::uint32_t kStartBit = 1U << 26;
+constexpr std::uint32_t kAllMoves = (1U << 26) - 1;
+constexpr int kStepBits = 27;
+constexpr std::uint32_t kStepMask = (1U << kStepBits) - 1;
+// Costs are sums of 1, √2 and √3 added in different orders, so equal path costs can differ in the
+// last bits; anything closer than this (in voxels) is the same cost.
+constexpr double kTieVoxels = 1e-9;
+
+double octile(int dx, int dy, int dz) {
+  int a = std::abs(dx);
+  int b = std::abs(dy);
+  int c = std::abs(dz);
+  if (a > b) std::swap(a, b);
+  if (b > c) std::swap(b, c);
+  if (a > b) std::swap(a, b);
+  return kSqrt3 * a + kSqrt2 * (b - a) + (c - b);
+}
+
+bool heap_after(double fa, double ga, std::int64_t na, std::uint32_t da, double fb, double gb,
+                std::int64_t nb, std::uint32_t db) {
+  // Min-heap on f; among equal f the deeper node first, then the lower index, then directions.
+  if (fa != fb) return fa > fb;
+  if (ga != gb) return ga < gb;
+  if (na != nb) return na > nb;
+  return da > db;
+}
+
+}  // namespace
+
+JumpPointSearch::JumpPointSearch(const map::DistanceField& field, int max_jump_steps)
+    : grid_search_(field), max_jump_(max_jump_steps) {
+  if (max_jump_steps < 1) {
+    throw Error(ErrorKind::kBadInput, "jps: the jump limit must be at least 1 step, got " +
+                                          std::to_string(max_jump_steps));
+  }
+  const map::Index3 n = field.grid().size();
+  if (n.maxCoeff() + 2 >= (1 << kStepBits)) {
+    throw Error(ErrorKind::kResourceLimit,
+                "jps: grid side of " + std::to_string(n.maxCoeff()) + " voxels is too large");
+  }
+  const std::int64_t origin = grid_search_.padded_index(map::Index3(0, 0, 0));
+  stride_y_ = grid_search_.padded_index(map::Index3(0, 1, 0)) - origin;
+  stride_z_ = grid_search_.padded_index(map::Index3(0, 0, 1)) - origin;
+  padded_count_ = stride_z_ * (n.z() + 2);
+  const std::int64_t stride[3] = {1, stride_y_, stride_z_};
+  const auto offset_of = [&](const map::Index3& d) {
+    return d.x() * stride[0] + d.y() * stride[1] + d.z() * stride[2];
+  };
+  const auto move_of = [](const map::Index3& d) {
+    // GridSearch's order: dz outer, then dy, then dx; the zero vector skipped.
+    const int raw = (d.z() + 1) * 9 + (d.y() + 1) * 3 + (d.x() + 1);
+    return raw > 13 ? raw - 1 : raw;
+  };
+  int m = 0;
+  for (int dz = -1; dz <= 1; ++dz) {
+    for (int dy = -1; dy <= 1; ++dy) {
+      for (int dx = -1; dx <= 1; ++dx) {
+        if (dx == 0 && dy == 0 && dz == 0) continue;
+        dir_[m] = map::Index3(dx, dy, dz);
+        offset_[m] = offset_of(dir_[m]);
+        level_[m] = std::abs(dx) + std::abs(dy) + std::abs(dz);
+        cost_[m] = level_[m] == 1 ? 1.0 : (level_[m] == 2 ? kSqrt2 : kSqrt3);
+        ++m;
+      }
+    }
+  }
+  for (m = 0; m < 26; ++m) {
+    const map::Index3 d = dir_[m];
+    // Sub-moves and the bounding box: every e with e_i ∈ {0, d_i}.
+    for (int bz = std::min(0, d.z()); bz <= std::max(0, d.z()); ++bz) {
+      for (int by = std::min(0, d.y()); by <= std::max(0, d.y()); ++by) {
+        for (int bx = std::min(0, d.x()); bx <= std::max(0, d.x()); ++bx) {
+          const map::Index3 e(bx, by, bz);
+          if (e == map::Index3::Zero()) continue;
+          sub_moves_[m] |= 1U << move_of(e);
+          if (e != d) box_[m].push_back(offset_of(e));
+        }
+      }
+    }
+    box_[m].push_back(offset_[m]);  // the target last: the box check is the move check
+    for (int want = 1; want < level_[m]; ++want) {
+      for (int e = 0; e < 26; ++e) {
+        if (level_[e] == want && (sub_moves_[m] >> e & 1U)) sub_rays_[m].push_back(e);
+      }
+    }
+    if (level_[m] == 1) {
+      int axis = 0;
+      while (d[axis] == 0) ++axis;
+      const int j = (axis + 1) % 3;
+      const int k = (axis + 2) % 3;
+      int r = 0;
+      for (int v = -1; v <= 1; ++v) {
+        for (int u = -1; u <= 1; ++u) {
+          if (u == 0 && v == 0) continue;
+          ring_[m][r] = u * stride[j] + v * stride[k];
+          map::Index3 q = map::Index3::Zero();
+          q[j] = u;
+          q[k] = v;
+          ring_forced_moves_[m][r] = (1U << move_of(q)) | (1U << move_of(q + d));
+          ++r;
+        }
+      }
+      // ring_box_: positions (u', v') with u' ∈ {0, u}, v' ∈ {0, v} (same layout for every axis).
+      r = 0;
+      for (int v = -1; v <= 1; ++v) {
+        for (int u = -1; u <= 1; ++u) {
+          if (u == 0 && v == 0) continue;
+          std::uint8_t mask = 0;
+          int r2 = 0;
+          for (int v2 = -1; v2 <= 1; ++v2) {
+            for (int u2 = -1; u2 <= 1; ++u2) {
+              if (u2 == 0 && v2 == 0) continue;
+              if ((u2 == 0 || u2 == u) && (v2 == 0 || v2 == v)) mask |= std::uint8_t(1U << r2);
+              ++r2;
+            }
+          }
+          ring_box_[m][r] = mask;
+          ++r;
+        }
+      }
+    } else if (level_[m] == 2) {
+      int k = 0;
+      while (d[k] != 0) ++k;
+      const int i = (k + 1) % 3;
+      const int j = (k + 2) % 3;
+      for (int side = 0; side < 2; ++side) {
+        const int t = side == 0 ? 1 : -1;
+        side_step_[m][side] = t * stride[k];
+        side_cells_[m][side] = {-offset_[m] + t * stride[k], -d[i] * stride[i] + t * stride[k],
+                                -d[j] * stride[j] + t * stride[k]};
+        for (int ei = std::min(0, d[i]); ei <= std::max(0, d[i]); ++ei) {
+          for (int ej = std::min(0, d[j]); ej <= std::max(0, d[j]); ++ej) {
+            map::Index3 e = map::Index3::Zero();
+            e[i] = ei;
+            e[j] = ej;
+            e[k] = t;
+            side_forced_moves_[m][side] |= 1U << move_of(e);
+          }
+        }
+      }
+    }
+  }
+}
+
+bool JumpPointSearch::move_allowed(std::int64_t from, int move) const {
+  for (const std::int64_t b : box_[move]) {
+    if (!traversable_[from + b]) return false;
+  }
+  return true;
+}
+
+// Entered `node` by a face diagonal: is a move towards either side of the zero axis forced (a
+// voxel beside the parent box blocked) and legal (at least the straight side step)?
+bool JumpPointSearch::face_forced_here(std::int64_t node, int move) const {
+  for (int side = 0; side < 2; ++side) {
+    if (!traversable_[node + side_step_[move][side]]) continue;
+    const auto& cells = side_cells_[move][side];
+    if (!traversable_[node + cells[0]] || !traversable_[node + cells[1]] ||
+        !traversable_[node + cells[2]]) {
+      return true;
+    }
+  }
+  return false;
+}
+
+std::int64_t JumpPointSearch::jump_straight(std::int64_t from, int move) const {
+  const std::int64_t step = offset_[move];
+  const auto& ring = ring_[move];
+  const auto& ring_box = ring_box_[move];
+  unsigned free_before = 0;
+  for (int r = 0; r < 8; ++r) free_before |= (traversable_[from + ring[r]] ? 1U : 0U) << r;
+  // Bounded: the padded border is not traversable, and a ray that runs max_jump_ steps stops
+  // there (a jump point that is not forced is always safe, just more work for the open list).
+  std::int64_t node = from + step;
+  for (int steps = 1;; ++steps, node += step) {
+    if (!traversable_[node]) return -1;
+    if (node == goal_node_ || steps >= max_jump_) return node;
+    unsigned free_here = 0;
+    for (int r = 0; r < 8; ++r) free_here |= (traversable_[node + ring[r]] ? 1U : 0U) << r;
+    const unsigned blocked_before = ~free_before & 0xFFU;
+    if ((blocked_before & free_here) != 0) {
+      for (int r = 0; r < 8; ++r) {
+        const unsigned box = ring_box[r];
+        if ((blocked_before & box) != 0 && (free_here & box) == box) return node;
+      }
+    }
+    free_before = free_here;
+  }
+}
+
+std::int64_t JumpPointSearch::jump_face(std::int64_t from, int move) const {
+  const std::int64_t step = offset_[move];
+  const std::int64_t side_a = box_[move][0];
+  const std::int64_t side_b = box_[move][1];
+  const int ray_a = sub_rays_[move][0];
+  const int ray_b = sub_rays_[move][1];
+  std::int64_t previous = from;
+  for (int steps = 1;; ++steps, previous += step) {
+    const std::int64_t node = previous + step;
+    if (!traversable_[node] || !traversable_[previous + side_a] ||
+        !traversable_[previous + side_b]) {
+      return -1;
+    }
+    if (node == goal_node_ || steps >= max_jump_) return node;
+    if (face_forced_here(node, move)) return node;
+    if (jump_straight(node, ray_a) >= 0 || jump_straight(node, ray_b) >= 0) return node;
+  }
+}
+
+std::int64_t JumpPointSearch::jump_body(std::int64_t from, int move) const {
+  const std::int64_t step = offset_[move];
+  std::int64_t previous = from;
+  for (int steps = 1;; ++steps, previous += step) {
+    if (!move_allowed(previous, move)) return -1;
+    const std::int64_t node = previous + step;
+    if (node == goal_node_ || steps >= max_jump_) return node;
+    for (const int ray : sub_rays_[move]) {
+      if (jump(node, ray) >= 0) return node;
+    }
+  }
+}
+
+std::int64_t JumpPointSearch::jump(std::int64_t from, int move) const {
+  switch (level_[move]) {
+    case 1:
+      return jump_straight(from, move);
+    case 2:
+      return jump_face(from, move);
+    default:
+      return jump_body(from, move);
+  }
+}
+
+std::uint32_t JumpPointSearch::successors(std::int64_t node, std::uint32_t arrivals) const {
+  if ((arrivals & kStartBit) != 0) return kAllMoves;
+  std::uint32_t moves = 0;
+  for (std::uint32_t rest = arrivals; rest != 0; rest &= rest - 1) {
+    const int a = std::countr_zero(rest);
+    moves |= sub_moves_[a];
+    const std::int64_t previous = node - offset_[a];
+    if (level_[a] == 1) {
+      unsigned blocked_before = 0;
+      for (int r = 0; r < 8; ++r) {
+        blocked_before |= (traversable_[previous + ring_[a][r]] ? 0U : 1U) << r;
+      }
+      if (blocked_before == 0) continue;
+      for (int r = 0; r < 8; ++r) {
+        if ((blocked_before & ring_box_[a][r]) != 0) moves |= ring_forced_moves_[a][r];
+      }
+    } else if (level_[a] == 2) {
+      for (int side = 0; side < 2; ++side) {
+        const auto& cells = side_cells_[a][side];
+        if (!traversable_[node + cells[0]] || !traversable_[node + cells[1]] ||
+            !traversable_[node + cells[2]]) {
+          moves |= side_forced_moves_[a][side];
+        }
+      }
+    }
+  }
+  return moves;
+}
+
+PlanResult JumpPointSearch::plan(const PlanRequest& request) {
+  PlanResult result;
+  const std::optional<GridSearch::PreparedQuery> prepared = grid_search_.prepare(request, result);
+  if (!prepared) return result;
+  const GridSearch::PreparedQuery& query = *prepared;
+  traversable_ = query.traversability->traversable.data();
+  const std::int64_t start_node = query.start_node;
+  goal_node_ = query.goal_node;
+
+  if (g_.size() != static_cast<std::size_t>(padded_count_)) {
+    g_.assign(static_cast<std::size_t>(padded_count_), kInf);
+    parent_.assign(static_cast<std::size_t>(padded_count_), 0);
+    arrived_.assign(static_cast<std::size_t>(padded_count_), 0);
+    stamp_.assign(static_cast<std::size_t>(padded_count_), 0);
+    query_ = 0;
+  }
+  if (++query_ == 0) {  // wrapped: clear once every 2³² queries
+    std::fill(stamp_.begin(), stamp_.end(), 0U);
+    query_ = 1;
+  }
+  const std::uint32_t seen = query_;
+  const map::Index3 goal_v = grid_search_.unpadded(goal_node_);
+  const auto h = [&](std::int64_t node) {
+    const map::Index3 v = grid_search_.unpadded(node);
+    return octile(goal_v.x() - v.x(), goal_v.y() - v.y(), goal_v.z() - v.z());
+  };
+  const auto after = [](const HeapEntry& a, const HeapEntry& b) {
+    return heap_after(a.f, a.g, a.node, a.directions, b.f, b.g, b.node, b.directions);
+  };
+  const auto push = [&](double g, std::int64_t node, std::uint32_t directions) {
+    heap_.push_back({g + h(node), g, node, directions});
+    std::push_heap(heap_.begin(), heap_.end(), after);
+  };
+
+  heap_.clear();
+  stamp_[start_node] = seen;
+  g_[start_node] = 0.0;
+  arrived_[start_node] = kStartBit;
+  push(0.0, start_node, kStartBit);
+  bool found = false;
+  while (!heap_.empty()) {
+    std::pop_heap(heap_.begin(), heap_.end(), after);
+    const HeapEntry top = heap_.back();
+    heap_.pop_back();
+    if (top.g > g_[top.node] + kTieVoxels) continue;  // superseded by a cheaper arrival
+    if (top.node == goal_node_) {
+      found = true;
+      break;
+    }
+    if (grid_search_.budget_exceeded(query, request, ++result.stats.expanded, result)) {
+      return result;
+    }
+    const std::uint32_t moves = successors(top.node, top.directions);
+    for (std::uint32_t rest = moves; rest != 0; rest &= rest - 1) {
+      const int e = std::countr_zero(rest);
+      const std::int64_t next = jump(top.node, e);
+      if (next < 0) continue;
+      const std::int64_t steps = (next - top.node) / offset_[e];
+      const double g = top.g + static_cast<double>(steps) * cost_[e];
+      const std::uint32_t bit = 1U << e;
+      const std::uint32_t parent =
+          static_cast<std::uint32_t>(e) << kStepBits | static_cast<std::uint32_t>(steps);
+      if (stamp_[next] != seen || g < g_[next] - kTieVoxels) {
+        stamp_[next] = seen;
+        g_[next] = g;
+        parent_[next] = parent;
+        arrived_[next] = bit;
+        push(g, next, bit);
+      } else if (g <= g_[next] + kTieVoxels && (arrived_[next] & bit) == 0) {
+        // Another optimal arrival direction: expand this voxel again for its successors.
+        arrived_[next] |= bit;
+        push(g_[next], next, bit);
+      }
+    }
+  }
+  if (!found) {
+    grid_search_.fail(query, PlanStatus::kNoPath, "the search space was exhausted", result);
+    return result;
+  }
+  chain_.clear();
+  // Each parent has a strictly smaller g, so the walk ends at the start; the bound is a safeguard.
+  std::int64_t node = goal_node_;
+  for (std::int64_t hops = 0; node != start_node && hops <= result.stats.expanded + 1; ++hops) {
+    chain_.push_back(node);
+    const std::uint32_t parent = parent_[node];
+    node -= static_cast<std::int64_t>(parent & kStepMask) * offset_[parent >> kStepBits];
+  }
+  chain_.push_back(start_node);
+  std::reverse(chain_.begin(), chain_.end());
+  grid_search_.complete(request, query, chain_, result);
+  return result;
+}
+
+}  // namespace mavnav::plan
