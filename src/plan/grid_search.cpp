@@ -107,7 +107,8 @@ const Traversability& GridSearch::traversability(double radius_m) {
     std::int32_t length;
   };
   std::vector<Run> runs;
-  std::vector<std::int64_t> row_first(static_cast<std::size_t>(padded_size_.y()) * padded_size_.z() + 1, 0);
+  std::vector<std::int64_t> row_first(
+      static_cast<std::size_t>(padded_size_.y()) * padded_size_.z() + 1, 0);
   for (std::int64_t row = 0; row < std::int64_t{padded_size_.y()} * padded_size_.z(); ++row) {
     row_first[row] = static_cast<std::int64_t>(runs.size());
     const std::int64_t base = row * stride_y_;
