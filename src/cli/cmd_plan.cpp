@@ -6,6 +6,7 @@
 #include "common.hpp"
 #include "mavnav/core/vehicle.hpp"
 #include "mavnav/path/simplify.hpp"
+#include "mavnav/pipeline/pipelines.hpp"
 #include "mavnav/plan/planner.hpp"
 #include "mavnav/traj/min_snap.hpp"
 #include "mavnav/traj/trajectory.hpp"
@@ -60,6 +61,7 @@ Runner add_plan_command(CLI::App& app) {
     double rate = 100.0;
     std::string traj_out;
     std::string vehicle;
+    double prefer_extra = 0.3;
   };
   auto args = std::make_shared<Args>();
   args->map.add_to(*cmd);
@@ -91,6 +93,11 @@ Runner add_plan_command(CLI::App& app) {
   cmd->add_option("--traj-out", args->traj_out,
                   "Write setpoints t,x,y,z,vx,vy,vz,ax,ay,az,yaw as CSV");
   cmd->add_option("--vehicle", args->vehicle, "Vehicle YAML (default: the AscTec Firefly)");
+  cmd->add_option(
+         "--prefer-extra", args->prefer_extra,
+         "With --trajectory: first plan with this much more clearance (m), else at --radius")
+      ->capture_default_str();
+
   return [args, names] {
     const Eigen::Vector3d start = parse_point(args->start, "--start");
     const Eigen::Vector3d goal = parse_point(args->goal, "--goal");
@@ -128,12 +135,22 @@ Runner add_plan_command(CLI::App& app) {
     request.budget.time_ms = args->budget_ms;
     request.budget.max_expansions = args->max_expansions;
     request.snap_distance_m = args->snap;
-    plan::PlanResult result = planner->plan(request);
+    // With a trajectory to fit, prefer a path with room for its rounded corners.
+    double planned_radius = args->radius;
+    plan::PlanResult result =
+        args->trajectory ? pipeline::plan_with_preferred_clearance(
+                               *planner, field, request, args->prefer_extra, &planned_radius)
+                         : planner->plan(request);
     nlohmann::json grid_metrics;
     if (result.status == plan::PlanStatus::kOk) {
       const auto start_time = std::chrono::steady_clock::now();
       const path::PathMetrics raw = path::measure(result.waypoints, field);
-      result.waypoints = path::simplify(result.waypoints, simplification, field, args->radius);
+      result.waypoints = path::simplify(result.waypoints, simplification, field, planned_radius);
+      if (const std::string problem =
+              path::verify(result.waypoints, start, goal, field, args->radius);
+          !problem.empty() && request.snap_distance_m == 0.0) {
+        throw std::logic_error("simplified path failed verification: " + problem);
+      }
       const path::PathMetrics simplified = path::measure(result.waypoints, field);
       result.length_m = simplified.length_m;
       result.min_clearance_m = simplified.min_clearance_m;
@@ -143,7 +160,8 @@ Runner add_plan_command(CLI::App& app) {
                       {"raw_waypoints", raw.waypoints},
                       {"mean_clearance_m", finite_or_null(simplified.mean_clearance_m)},
                       {"total_turn_rad", simplified.total_turn_rad},
-                      {"waypoint_count", simplified.waypoints}};
+                      {"waypoint_count", simplified.waypoints},
+                      {"planned_radius_m", planned_radius}};
     }
     nlohmann::json out = plan_to_json(result, args->planner, args->radius);
     if (!grid_metrics.is_null()) out["path"] = grid_metrics;

@@ -46,6 +46,9 @@ int main(int argc, char** argv) {
   } catch (const std::bad_alloc&) {
     std::cerr << "mavnav: out of memory (try --crop or a smaller map)\n";
     return kBadInput;
+  } catch (const std::exception& e) {
+    std::cerr << "mavnav: internal error: " << e.what() << '\n';
+    return 1;
   }
   return kBadInput;
 }

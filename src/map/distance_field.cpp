@@ -333,9 +333,15 @@ double DistanceField::segment_min_clearance(const Eigen::Vector3d& a,
   return lowest;
 }
 
-bool DistanceField::segment_clear(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+bool DistanceField::segment_clear(const Eigen::Vector3d& a_in, const Eigen::Vector3d& b_in,
                                   double radius) const {
-  if (!a.allFinite() || !b.allFinite() || !std::isfinite(radius)) return false;
+  if (!a_in.allFinite() || !b_in.allFinite() || !std::isfinite(radius)) return false;
+  // Walk every segment in one canonical direction, so that a→b and b→a get the same answer
+  // (the conservative bounds differ slightly with the direction of the walk).
+  const bool swap =
+      std::lexicographical_compare(b_in.data(), b_in.data() + 3, a_in.data(), a_in.data() + 3);
+  const Eigen::Vector3d& a = swap ? b_in : a_in;
+  const Eigen::Vector3d& b = swap ? a_in : b_in;
   const double res = grid_->resolution();
   // Radius 0 means "never touch a blocked cube": demand a clearance above zero.
   const double r = std::max(radius, 1e-9 * res);

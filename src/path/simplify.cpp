@@ -98,6 +98,29 @@ Path simplify(const Path& path, Simplification how, const map::DistanceField& fi
   return path;
 }
 
+namespace {
+
+// The largest clearance the swept-sphere test proves for segment a→b, found by bisection between
+// the cell-walk lower bound and the endpoint clearances (tighter than the walk's bound alone).
+double proven_clearance(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                        const map::DistanceField& field) {
+  double lo = field.segment_min_clearance(a, b);
+  double hi = std::min(field.clearance(a), field.clearance(b));
+  if (!std::isfinite(hi)) return lo;
+  hi = std::max(hi, lo);
+  for (int i = 0; i < 14 && hi - lo > 1e-4; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    if (field.segment_clear(a, b, mid)) {
+      lo = mid;
+    } else {
+      hi = mid;
+    }
+  }
+  return lo;
+}
+
+}  // namespace
+
 PathMetrics measure(const Path& path, const map::DistanceField& field) {
   PathMetrics m;
   m.waypoints = static_cast<int>(path.size());
@@ -109,7 +132,7 @@ PathMetrics measure(const Path& path, const map::DistanceField& field) {
   for (std::size_t i = 1; i < path.size(); ++i) {
     const Eigen::Vector3d d = path[i] - path[i - 1];
     m.length_m += d.norm();
-    lowest = std::min(lowest, field.segment_min_clearance(path[i - 1], path[i]));
+    lowest = std::min(lowest, proven_clearance(path[i - 1], path[i], field));
     const int n = std::max(1, static_cast<int>(std::ceil(d.norm() / step)));
     for (int s = 0; s < n; ++s) {
       const double c = field.clearance(path[i - 1] + d * (double(s) / n));

@@ -24,7 +24,8 @@ std::optional<sim::Leg> MavnavPipeline::plan_leg(const Eigen::Vector3d& from_est
   request.unknown = field_.policy();
   request.snap_distance_m = options_.snap_m;
   request.budget.time_ms = options_.plan_budget_ms;
-  const plan::PlanResult planned = planner_->plan(request);
+  const plan::PlanResult planned = plan_with_preferred_clearance(
+      *planner_, field_, request, options_.preferred_extra_clearance_m);
   if (planned.status != plan::PlanStatus::kOk) {
     last_outcome_ = std::string(plan::to_string(planned.status)) + ": " + planned.reason;
     return std::nullopt;
@@ -59,6 +60,29 @@ std::optional<sim::Leg> MavnavPipeline::plan_leg(const Eigen::Vector3d& from_est
     last_outcome_ = "waypoints (" + fitted.reason + ")";
   }
   return leg;
+}
+
+plan::PlanResult plan_with_preferred_clearance(plan::Planner& planner,
+                                               const map::DistanceField& field,
+                                               const plan::PlanRequest& request, double extra_m,
+                                               double* used_radius_m) {
+  if (extra_m > 0.0) {
+    // Start and goal may sit closer to obstacles than the roomier radius (a waypoint 1 m above the
+    // ground): they are snapped to the roomy space, and the joining segments must keep the real
+    // radius, or the roomy plan is dropped.
+    plan::PlanRequest roomy = request;
+    roomy.radius_m = request.radius_m + extra_m;
+    roomy.snap_distance_m = std::max(request.snap_distance_m, 2.0 * extra_m);
+    plan::PlanResult r = planner.plan(roomy);
+    if (r.status == plan::PlanStatus::kOk &&
+        (request.snap_distance_m > 0.0 ||
+         path::verify(r.waypoints, request.start, request.goal, field, request.radius_m).empty())) {
+      if (used_radius_m != nullptr) *used_radius_m = roomy.radius_m;
+      return r;
+    }
+  }
+  if (used_radius_m != nullptr) *used_radius_m = request.radius_m;
+  return planner.plan(request);
 }
 
 map::VoxelGrid empty_world(const sim::Mission& mission, double resolution_m, double margin_m) {

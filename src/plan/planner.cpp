@@ -1,8 +1,10 @@
 // The planner registry and helpers shared by every planner.
 #include "mavnav/plan/planner.hpp"
 
+#include "mavnav/plan/classic.hpp"
 #include "mavnav/plan/grid_search.hpp"
 #include "mavnav/plan/jps.hpp"
+#include "mavnav/plan/theta.hpp"
 
 namespace mavnav::plan {
 
@@ -35,6 +37,8 @@ std::vector<std::string> planner_names() {
 std::unique_ptr<Planner> make_planner(const std::string& name, const map::DistanceField& field) {
   if (name == "astar") return std::make_unique<GridSearch>(field);
   if (name == "jps") return std::make_unique<JumpPointSearch>(field);
+  if (name == "theta") return std::make_unique<LazyThetaStar>(field);
+  if (name == "classic") return std::make_unique<ClassicPlanner>(field);
   return nullptr;
 }
 

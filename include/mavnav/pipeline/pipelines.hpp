@@ -26,6 +26,7 @@ struct PipelineOptions {
   double max_speed_m_s = 2.0;  // trajectory limits
   double max_acceleration_m_s2 = 2.0;
   double plan_budget_ms = 5000.0;
+  double preferred_extra_clearance_m = 0.3;  // see plan_with_preferred_clearance
   VehicleParams vehicle;
 };
 
@@ -44,6 +45,14 @@ class MavnavPipeline : public sim::LegPlanner {
   std::unique_ptr<plan::Planner> planner_;
   std::string last_outcome_;
 };
+
+// Plans at radius + `extra_m` first — a path with room for a trajectory to round its corners —
+// and at the request's own radius when that finds nothing. The result always keeps the request's
+// radius; `used_radius_m` says which one the path was planned with.
+plan::PlanResult plan_with_preferred_clearance(plan::Planner& planner,
+                                               const map::DistanceField& field,
+                                               const plan::PlanRequest& request, double extra_m,
+                                               double* used_radius_m = nullptr);
 
 // A known-empty world for the tasks without a map (t4.1, t4.2): free space over the box spanned by
 // the mission's points plus `margin_m`, with the ground layer z ∈ [0, res) occupied.

@@ -1,0 +1,236 @@
+// Any-angle planning against the grid optimum, and the seed report's planner as the baseline, on
+// the same queries in one run: `astar` (26-connected optimum), `astar` + shortcut
+// (path::shortcut), `theta` (Lazy Theta*) and `classic` (the report's greedy walk, ray cast on).
+// Data sets: Moving AI 3D scenarios (r = 0) and random queries on the EuRoC power plant
+// (data/euroc_power_plant_2015.bt, r = 0.5 m; points with centre clearance ≥ r, in the start's
+// component, ≥ 10 m apart). Per data set and planner: successes, mean length relative to astar's
+// on the queries both solved, mean and worst min clearance, paths that violate r, ms per query.
+//
+//   mavnav_bench_anyangle [--benchmark_filter=euroc]   (MAVNAV_BENCH_EVERY=n: Moving AI sampling,
+//                                                        MAVNAV_BENCH_QUERIES=n: power plant)
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <limits>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "mavnav/map/distance_field.hpp"
+#include "mavnav/map/generate.hpp"
+#include "mavnav/map/map_io.hpp"
+#include "mavnav/path/simplify.hpp"
+#include "mavnav/plan/classic.hpp"
+#include "mavnav/plan/grid_search.hpp"
+#include "mavnav/plan/scenario.hpp"
+#include "mavnav/plan/theta.hpp"
+
+namespace {
+
+using mavnav::plan::PlanRequest;
+using mavnav::plan::PlanResult;
+using mavnav::plan::PlanStatus;
+
+struct Query {
+  Eigen::Vector3d start;
+  Eigen::Vector3d goal;
+};
+
+struct DataSet {
+  std::string name;
+  double radius_m = 0.0;
+  std::unique_ptr<mavnav::map::VoxelGrid> grid;
+  std::unique_ptr<mavnav::map::DistanceField> field;
+  std::vector<Query> queries;
+  std::vector<double> astar_length;  // per query, NaN when astar failed
+};
+
+int env_int(const char* name, int fallback) {
+  const char* v = std::getenv(name);
+  return v == nullptr ? fallback : std::max(1, std::atoi(v));
+}
+
+// One data set in memory at a time (BC1 with four planners' workspaces needs a few GB).
+DataSet* load_cached(const std::string& name) {
+  static std::unique_ptr<DataSet> loaded;
+  if (loaded && loaded->name == name) return loaded.get();
+  loaded.reset();
+  auto data = std::make_unique<DataSet>();
+  data->name = name;
+  if (name == "euroc") {
+    std::filesystem::path path =
+        std::filesystem::path(MAVNAV_SOURCE_DIR) / "data" / "euroc_power_plant_2015.bt";
+    if (!std::filesystem::exists(path)) {
+      path =
+          std::filesystem::path(MAVNAV_SHARED_DATA_DIR) / "octomaps" / "euroc_power_plant_2015.bt";
+    }
+    if (!std::filesystem::exists(path)) return nullptr;
+    data->radius_m = 0.5;
+    data->grid = std::make_unique<mavnav::map::VoxelGrid>(mavnav::map::load_map(path).grid);
+    data->field = std::make_unique<mavnav::map::DistanceField>(
+        *data->grid, mavnav::map::UnknownPolicy::kOccupied);
+    mavnav::plan::GridSearch helper(*data->field);
+    const auto& trav = helper.traversability(data->radius_m);
+    const mavnav::map::VoxelGrid& grid = *data->grid;
+    mavnav::map::SplitMix64 rng(2015);
+    const int wanted = env_int("MAVNAV_BENCH_QUERIES", 100);
+    std::int32_t component = 0;
+    std::vector<mavnav::map::Index3> points;
+    for (int attempt = 0; attempt < 10'000'000 && static_cast<int>(points.size()) < 2 * wanted;
+         ++attempt) {
+      const mavnav::map::Index3 v(rng.integer(0, grid.size().x() - 1),
+                                  rng.integer(0, grid.size().y() - 1),
+                                  rng.integer(0, grid.size().z() - 1));
+      if (data->field->centre_clearance(v) < data->radius_m) continue;
+      const std::int32_t c = trav.component[helper.padded_index(v)];
+      if (c == 0 || (component != 0 && c != component)) continue;
+      if (points.size() % 2 == 1 && (grid.centre(v) - grid.centre(points.back())).norm() < 10.0) {
+        continue;
+      }
+      component = c;
+      points.push_back(v);
+    }
+    for (std::size_t i = 0; i + 1 < points.size(); i += 2) {
+      data->queries.push_back({grid.centre(points[i]), grid.centre(points[i + 1])});
+    }
+  } else {
+    const std::filesystem::path path =
+        std::filesystem::path(MAVNAV_SHARED_DATA_DIR) / "movingai3d" / (name + ".3dmap.3dscen");
+    if (!std::filesystem::exists(path)) return nullptr;
+    const mavnav::plan::ScenarioFile file = mavnav::plan::load_movingai_scenarios(path);
+    data->grid =
+        std::make_unique<mavnav::map::VoxelGrid>(mavnav::map::load_map(file.map_path).grid);
+    data->field = std::make_unique<mavnav::map::DistanceField>(
+        *data->grid, mavnav::map::UnknownPolicy::kOccupied);
+    const int every = env_int("MAVNAV_BENCH_EVERY", 100);
+    for (std::size_t i = 0; i < file.scenarios.size(); i += every) {
+      data->queries.push_back({file.scenarios[i].start, file.scenarios[i].goal});
+    }
+  }
+  loaded = std::move(data);
+  return loaded.get();
+}
+
+// The same clearance figure for every planner: per segment the field's lower bound, raised to r
+// where the swept-sphere test proves the segment clear at r (the bound alone is looser).
+double certified_clearance(const std::vector<Eigen::Vector3d>& path,
+                           const mavnav::map::DistanceField& field, double radius_m) {
+  double worst = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 1; i < path.size(); ++i) {
+    double bound = field.segment_min_clearance(path[i - 1], path[i]);
+    if (bound < radius_m && field.segment_clear(path[i - 1], path[i], radius_m)) bound = radius_m;
+    worst = std::min(worst, bound);
+  }
+  return worst;
+}
+
+std::map<std::string, double>& astar_ms() {
+  static std::map<std::string, double> ms;
+  return ms;
+}
+
+void BM_Planner(benchmark::State& state, const std::string& set, const std::string& planner) {
+  DataSet* data = load_cached(set);
+  if (data == nullptr) {
+    state.SkipWithError(("missing data set " + set).c_str());
+    return;
+  }
+  const mavnav::map::DistanceField& field = *data->field;
+  std::unique_ptr<mavnav::plan::Planner> search;
+  if (planner == "theta") {
+    search = std::make_unique<mavnav::plan::LazyThetaStar>(field);
+  } else if (planner == "theta-euclid") {
+    search = std::make_unique<mavnav::plan::LazyThetaStar>(
+        field, mavnav::plan::ThetaHeuristic::kEuclidean);
+  } else if (planner == "classic") {
+    search = std::make_unique<mavnav::plan::ClassicPlanner>(field);
+  } else {
+    search = std::make_unique<mavnav::plan::GridSearch>(field);
+  }
+  const bool shortcut = planner == "astar+shortcut";
+  {  // per-radius preparation outside the timing
+    PlanRequest warm;
+    warm.start = data->queries.front().start;
+    warm.goal = warm.start;
+    warm.radius_m = data->radius_m;
+    (void)search->plan(warm);
+  }
+  if (planner == "astar") data->astar_length.assign(data->queries.size(), std::nan(""));
+  int ok = 0;
+  int compared = 0;
+  int violations = 0;
+  double ratio_sum = 0.0;
+  double clearance_sum = 0.0;
+  double worst_clearance = std::numeric_limits<double>::infinity();
+  double seconds = 0.0;
+  std::int64_t expanded = 0;
+  for (auto _ : state) {
+    for (std::size_t i = 0; i < data->queries.size(); ++i) {
+      PlanRequest q;
+      q.start = data->queries[i].start;
+      q.goal = data->queries[i].goal;
+      q.radius_m = data->radius_m;
+      q.budget.time_ms = std::numeric_limits<double>::infinity();
+      const auto t0 = std::chrono::steady_clock::now();
+      PlanResult r = search->plan(q);
+      if (shortcut && r.status == PlanStatus::kOk) {
+        r.waypoints = mavnav::path::shortcut(r.waypoints, field, q.radius_m);
+        r.length_m = mavnav::plan::path_length(r.waypoints);
+      }
+      seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      expanded += r.stats.expanded;
+      if (r.status != PlanStatus::kOk) continue;
+      ++ok;
+      const double clearance = certified_clearance(r.waypoints, field, q.radius_m);
+      clearance_sum += clearance;
+      worst_clearance = std::min(worst_clearance, clearance);
+      if (!mavnav::path::verify(r.waypoints, q.start, q.goal, field, q.radius_m).empty()) {
+        ++violations;
+      }
+      if (planner == "astar") data->astar_length[i] = r.length_m;
+      if (i < data->astar_length.size() && std::isfinite(data->astar_length[i])) {
+        ratio_sum += r.length_m / data->astar_length[i];
+        ++compared;
+      }
+    }
+  }
+  const int n = static_cast<int>(data->queries.size());
+  const double ms = seconds * 1e3 / std::max(1, n);
+  state.counters["queries"] = n;
+  state.counters["ok"] = ok;
+  state.counters["len_vs_astar"] = compared > 0 ? ratio_sum / compared : std::nan("");
+  state.counters["mean_min_clear_m"] = ok > 0 ? clearance_sum / ok : std::nan("");
+  state.counters["worst_min_clear_m"] = worst_clearance;
+  state.counters["violates_r"] = violations;
+  state.counters["ms_per_query"] = ms;
+  state.counters["expanded_per_query"] = static_cast<double>(expanded) / std::max(1, n);
+  if (planner == "astar") {
+    astar_ms()[set] = ms;
+  } else if (astar_ms().count(set) != 0) {
+    state.counters["time_vs_astar"] = ms / std::max(astar_ms()[set], 1e-12);
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  for (const std::string set : {"Simple", "Complex", "DA1", "BC1", "euroc"}) {
+    for (const std::string planner :
+         {"astar", "astar+shortcut", "theta", "theta-euclid", "classic"}) {
+      benchmark::RegisterBenchmark(("anyangle/" + set + "/" + planner).c_str(), BM_Planner, set,
+                                   planner)
+          ->Iterations(1)
+          ->Unit(benchmark::kMillisecond);
+    }
+  }
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

@@ -1,0 +1,78 @@
+// Any-angle planning: Lazy Theta* in 3D (Nash, Koenig & Tovey 2010), the `theta` planner.
+//
+// Grid searches turn only in multiples of 45°, so their paths are up to ~13 % longer than the
+// straight line even in empty space. Theta* keeps the grid as its search graph but lets a node's
+// parent be any earlier node it can see, so paths bend only at obstacle corners. "Can see" is the
+// swept-sphere test on the distance field, field.segment_clear(parent centre, node centre, r),
+// never a 1-voxel ray march (which clips corners); the lazy variant checks it once per expansion
+// instead of once per generated neighbour.
+//
+// Same moves, safety radius, statuses, budgets and endpoint handling as GridSearch (whose
+// prepare/budget/fail steps it reuses): when line of sight fails, the node falls back to its best
+// expanded grid neighbour, and a grid move is allowed only when every voxel of its bounding box is
+// traversable (the strict rule), so every segment of the result keeps clearance ≥ r.
+//
+// Two deviations from Nash et al. (a) When the fallback raises a node's cost above the key it was
+// popped with, the node goes back on the open list instead of being expanded. With that, every
+// expanded node's cost is at most its 26-connected grid distance (the usual A* argument; it needs
+// only a heuristic consistent for grid moves), so `theta` paths are never longer than `astar`
+// paths between the same voxels. (b) The default heuristic is the octile distance, not the
+// Euclidean one: on the Moving AI maps it expands 4-15x fewer nodes for paths ~1 % longer (see
+// docs/benchmarks.md); ThetaHeuristic::kEuclidean gives the textbook search. The exact start and
+// goal are then joined to the chain, skipping the first/last voxel centre whenever that segment is
+// clear too.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "mavnav/plan/grid_search.hpp"
+
+namespace mavnav::plan {
+
+// The search's cost-to-go estimate (voxels). Euclidean is the classic choice for any-angle
+// search; octile (the grid distance in free space) expands far fewer nodes. Both are consistent
+// for grid moves, which is all the "never longer than astar" guarantee needs.
+enum class ThetaHeuristic { kEuclidean, kOctile };
+const char* to_string(ThetaHeuristic h);
+
+class LazyThetaStar : public Planner {
+ public:
+  // `field` must outlive the planner.
+  explicit LazyThetaStar(const map::DistanceField& field,
+                         ThetaHeuristic heuristic = ThetaHeuristic::kOctile);
+  [[nodiscard]] std::string name() const override { return "theta"; }
+  PlanResult plan(const PlanRequest& request) override;
+
+  // Line-of-sight tests done by the last query (for benchmarks).
+  [[nodiscard]] std::int64_t last_sight_checks() const { return sight_checks_; }
+
+ private:
+  struct HeapEntry {
+    double f;
+    double g;
+    std::int64_t node;
+  };
+  [[nodiscard]] Eigen::Vector3d centre(std::int64_t node) const;
+  [[nodiscard]] double distance(std::int64_t a, std::int64_t b) const;  // voxels
+
+  GridSearch grid_search_;
+  ThetaHeuristic heuristic_;
+  std::int64_t stride_y_ = 0;
+  std::int64_t stride_z_ = 0;
+  std::array<std::int64_t, 26> offset_{};
+  std::array<double, 26> cost_{};
+  std::array<std::vector<std::int64_t>, 26> box_{};  // other voxels of each move's bounding box
+
+  // Search workspace, reused across queries (stamped, never cleared per query).
+  std::vector<double> g_;
+  std::vector<std::int64_t> parent_;
+  std::vector<std::uint8_t> verified_;  // parent link already proven clear
+  std::vector<std::uint32_t> stamp_;    // 2·query: seen; 2·query + 1: closed
+  std::uint32_t query_ = 0;
+  std::vector<HeapEntry> heap_;
+  std::int64_t sight_checks_ = 0;
+};
+
+}  // namespace mavnav::plan
