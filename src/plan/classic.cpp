@@ -147,12 +147,8 @@ PlanResult ClassicPlanner::plan(const PlanRequest& request) {
   compact.back() = request.goal;
   result.waypoints = std::move(compact);
   result.length_m = path_length(result.waypoints);
-  double min_clearance = std::numeric_limits<double>::infinity();
-  for (std::size_t i = 1; i < result.waypoints.size(); ++i) {
-    min_clearance = std::min(
-        min_clearance, field.segment_min_clearance(result.waypoints[i - 1], result.waypoints[i]));
-  }
-  result.min_clearance_m = min_clearance;
+  // The clearance the swept-sphere test proves, as every path report measures it.
+  result.min_clearance_m = path::measure(result.waypoints, field).min_clearance_m;
   result.status = PlanStatus::kOk;
   result.reason.clear();
   result.stats.plan_ms =
