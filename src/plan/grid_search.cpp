@@ -11,20 +11,6 @@ namespace mavnav::plan {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr double kSqrt2 = 1.4142135623730951;
-constexpr double kSqrt3 = 1.7320508075688772;
-
-// 3D octile distance in voxels: admissible and consistent for 1/√2/√3 moves.
-double octile(int dx, int dy, int dz) {
-  int a = std::abs(dx);
-  int b = std::abs(dy);
-  int c = std::abs(dz);
-  if (a > b) std::swap(a, b);
-  if (b > c) std::swap(b, c);
-  if (a > b) std::swap(a, b);
-  return kSqrt3 * a + kSqrt2 * (b - a) + (c - b);
-}
-
 std::string metres(double v) {
   std::ostringstream s;
   s << std::fixed << std::setprecision(2) << v << " m";
@@ -45,27 +31,7 @@ GridSearch::GridSearch(const map::DistanceField& field) : field_(field) {
   padded_size_ = n + map::Index3::Constant(2);
   stride_y_ = padded_size_.x();
   stride_z_ = std::int64_t{padded_size_.x()} * padded_size_.y();
-  int m = 0;
-  for (int dz = -1; dz <= 1; ++dz) {
-    for (int dy = -1; dy <= 1; ++dy) {
-      for (int dx = -1; dx <= 1; ++dx) {
-        if (dx == 0 && dy == 0 && dz == 0) continue;
-        dir_[m] = map::Index3(dx, dy, dz);
-        offset_[m] = dx + dy * stride_y_ + dz * stride_z_;
-        const int axes = std::abs(dx) + std::abs(dy) + std::abs(dz);
-        cost_[m] = axes == 1 ? 1.0 : (axes == 2 ? kSqrt2 : kSqrt3);
-        for (int bz = std::min(0, dz); bz <= std::max(0, dz); ++bz) {
-          for (int by = std::min(0, dy); by <= std::max(0, dy); ++by) {
-            for (int bx = std::min(0, dx); bx <= std::max(0, dx); ++bx) {
-              if ((bx == 0 && by == 0 && bz == 0) || (bx == dx && by == dy && bz == dz)) continue;
-              box_[m].push_back(bx + by * stride_y_ + bz * stride_z_);
-            }
-          }
-        }
-        ++m;
-      }
-    }
-  }
+  moves_ = GridMoves(stride_y_, stride_z_);
 }
 
 std::int64_t GridSearch::padded_index(const map::Index3& v) const {
@@ -314,7 +280,7 @@ PlanResult GridSearch::plan(const PlanRequest& request) {
   const std::uint32_t closed = query_ + 1;
   const map::Index3 goal_v = unpadded(goal_node);
   const auto h = [&](const map::Index3& v) {
-    return octile(goal_v.x() - v.x(), goal_v.y() - v.y(), goal_v.z() - v.z());
+    return octile_distance(goal_v.x() - v.x(), goal_v.y() - v.y(), goal_v.z() - v.z());
   };
   const auto push = [&](double f, double g, std::int64_t node) {
     heap_.push_back({f, g, node});
@@ -342,12 +308,13 @@ PlanResult GridSearch::plan(const PlanRequest& request) {
     if (budget_exceeded(query, request, ++result.stats.expanded, result)) return result;
     const map::Index3 v = unpadded(top.node);
     for (int m = 0; m < 26; ++m) {
-      const std::int64_t next = top.node + offset_[m];
+      const std::int64_t next = top.node + moves_.offset[m];
       if (!trav.traversable[next] || stamp_[next] == closed) continue;
       bool box_clear = true;
-      for (const std::int64_t b : box_[m]) box_clear = box_clear && trav.traversable[top.node + b];
+      for (const std::int64_t b : moves_.box[m])
+        box_clear = box_clear && trav.traversable[top.node + b];
       if (!box_clear) continue;
-      const double g = top.g + cost_[m];
+      const double g = top.g + moves_.cost[m];
       if (stamp_[next] != seen) {
         stamp_[next] = seen;
         g_[next] = kInf;
@@ -355,7 +322,7 @@ PlanResult GridSearch::plan(const PlanRequest& request) {
       if (g < g_[next]) {
         g_[next] = g;
         parent_[next] = static_cast<std::uint8_t>(m);
-        push(g + h(v + dir_[m]), g, next);
+        push(g + h(v + moves_.dir[m]), g, next);
       }
     }
   }
@@ -365,7 +332,7 @@ PlanResult GridSearch::plan(const PlanRequest& request) {
     return result;
   }
   std::vector<std::int64_t> nodes;
-  for (std::int64_t node = goal_node; node != start_node; node -= offset_[parent_[node]]) {
+  for (std::int64_t node = goal_node; node != start_node; node -= moves_.offset[parent_[node]]) {
     nodes.push_back(node);
   }
   nodes.push_back(start_node);

@@ -40,8 +40,6 @@ namespace mavnav::plan {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr double kSqrt2 = 1.4142135623730951;
-constexpr double kSqrt3 = 1.7320508075688772;
 constexpr std::uint32_t kStartBit = 1U << 26;
 constexpr std::uint32_t kAllMoves = (1U << 26) - 1;
 constexpr int kStepBits = 27;
@@ -49,16 +47,6 @@ constexpr std::uint32_t kStepMask = (1U << kStepBits) - 1;
 // Costs are sums of 1, √2 and √3 added in different orders, so equal path costs can differ in the
 // last bits; anything closer than this (in voxels) is the same cost.
 constexpr double kTieVoxels = 1e-9;
-
-double octile(int dx, int dy, int dz) {
-  int a = std::abs(dx);
-  int b = std::abs(dy);
-  int c = std::abs(dz);
-  if (a > b) std::swap(a, b);
-  if (b > c) std::swap(b, c);
-  if (a > b) std::swap(a, b);
-  return kSqrt3 * a + kSqrt2 * (b - a) + (c - b);
-}
 
 bool heap_after(double fa, double ga, std::int64_t na, std::uint32_t da, double fb, double gb,
                 std::int64_t nb, std::uint32_t db) {
@@ -328,7 +316,7 @@ PlanResult JumpPointSearch::plan(const PlanRequest& request) {
   const map::Index3 goal_v = grid_search_.unpadded(goal_node_);
   const auto h = [&](std::int64_t node) {
     const map::Index3 v = grid_search_.unpadded(node);
-    return octile(goal_v.x() - v.x(), goal_v.y() - v.y(), goal_v.z() - v.z());
+    return octile_distance(goal_v.x() - v.x(), goal_v.y() - v.y(), goal_v.z() - v.z());
   };
   const auto after = [](const HeapEntry& a, const HeapEntry& b) {
     return heap_after(a.f, a.g, a.node, a.directions, b.f, b.g, b.node, b.directions);

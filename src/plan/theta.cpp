@@ -16,17 +16,6 @@ bool heap_less(const auto& a, const auto& b) {
   return a.node > b.node;
 }
 
-// 3D octile distance in voxels: the grid distance in free space.
-double octile(int dx, int dy, int dz) {
-  int a = std::abs(dx);
-  int b = std::abs(dy);
-  int c = std::abs(dz);
-  if (a > b) std::swap(a, b);
-  if (b > c) std::swap(b, c);
-  if (a > b) std::swap(a, b);
-  return std::sqrt(3.0) * a + std::sqrt(2.0) * (b - a) + (c - b);
-}
-
 }  // namespace
 
 const char* to_string(ThetaHeuristic h) {
@@ -38,25 +27,7 @@ LazyThetaStar::LazyThetaStar(const map::DistanceField& field, ThetaHeuristic heu
   const map::Index3 padded = field.grid().size() + map::Index3::Constant(2);
   stride_y_ = padded.x();
   stride_z_ = std::int64_t{padded.x()} * padded.y();
-  int m = 0;
-  for (int dz = -1; dz <= 1; ++dz) {
-    for (int dy = -1; dy <= 1; ++dy) {
-      for (int dx = -1; dx <= 1; ++dx) {
-        if (dx == 0 && dy == 0 && dz == 0) continue;
-        offset_[m] = dx + dy * stride_y_ + dz * stride_z_;
-        cost_[m] = std::sqrt(static_cast<double>(dx * dx + dy * dy + dz * dz));
-        for (int bz = std::min(0, dz); bz <= std::max(0, dz); ++bz) {
-          for (int by = std::min(0, dy); by <= std::max(0, dy); ++by) {
-            for (int bx = std::min(0, dx); bx <= std::max(0, dx); ++bx) {
-              if ((bx == 0 && by == 0 && bz == 0) || (bx == dx && by == dy && bz == dz)) continue;
-              box_[m].push_back(bx + by * stride_y_ + bz * stride_z_);
-            }
-          }
-        }
-        ++m;
-      }
-    }
-  }
+  moves_ = GridMoves(stride_y_, stride_z_);
 }
 
 Eigen::Vector3d LazyThetaStar::centre(std::int64_t node) const {
@@ -97,7 +68,7 @@ PlanResult LazyThetaStar::plan(const PlanRequest& request) {
   const map::Index3 goal_v = grid_search_.unpadded(goal_node);
   const auto h = [&](std::int64_t node) {
     const map::Index3 d = goal_v - grid_search_.unpadded(node);
-    return heuristic_ == ThetaHeuristic::kOctile ? octile(d.x(), d.y(), d.z())
+    return heuristic_ == ThetaHeuristic::kOctile ? octile_distance(d.x(), d.y(), d.z())
                                                  : d.cast<double>().norm();
   };
   const auto push = [&](double g, std::int64_t node) {
@@ -106,8 +77,8 @@ PlanResult LazyThetaStar::plan(const PlanRequest& request) {
   };
   // A move between grid neighbours under the strict rule (both directions share the box).
   const auto move_allowed = [&](std::int64_t from, int m) {
-    if (!traversable[from + offset_[m]]) return false;
-    for (const std::int64_t b : box_[m]) {
+    if (!traversable[from + moves_.offset[m]]) return false;
+    for (const std::int64_t b : moves_.box[m]) {
       if (!traversable[from + b]) return false;
     }
     return true;
@@ -136,9 +107,9 @@ PlanResult LazyThetaStar::plan(const PlanRequest& request) {
         double best = kInf;
         std::int64_t best_parent = s;
         for (int m = 0; m < 26; ++m) {
-          const std::int64_t n = s + offset_[m];
+          const std::int64_t n = s + moves_.offset[m];
           if (stamp_[n] != closed || !move_allowed(s, m)) continue;
-          const double g = g_[n] + cost_[m];
+          const double g = g_[n] + moves_.cost[m];
           if (g < best) {
             best = g;
             best_parent = n;
@@ -163,7 +134,7 @@ PlanResult LazyThetaStar::plan(const PlanRequest& request) {
     const std::int64_t ps = parent_[s];
     const double g_ps = g_[ps];
     for (int m = 0; m < 26; ++m) {
-      const std::int64_t n = s + offset_[m];
+      const std::int64_t n = s + moves_.offset[m];
       if (stamp_[n] == closed || !move_allowed(s, m)) continue;
       if (stamp_[n] != seen) {
         stamp_[n] = seen;

@@ -13,6 +13,7 @@
 #include <map>
 #include <optional>
 
+#include "mavnav/plan/grid_moves.hpp"
 #include "mavnav/plan/planner.hpp"
 
 namespace mavnav::plan {
@@ -73,10 +74,7 @@ class GridSearch : public Planner {
   std::vector<std::uint32_t> stamp_;  // 2·query: seen this query; 2·query + 1: closed
   std::uint32_t query_ = 0;
   std::vector<HeapEntry> heap_;
-  std::int64_t offset_[26];
-  double cost_[26];
-  std::vector<std::int64_t> box_[26];  // other voxels of each move's bounding box
-  map::Index3 dir_[26];
+  GridMoves moves_;
 };
 
 }  // namespace mavnav::plan

@@ -61,9 +61,7 @@ class LazyThetaStar : public Planner {
   ThetaHeuristic heuristic_;
   std::int64_t stride_y_ = 0;
   std::int64_t stride_z_ = 0;
-  std::array<std::int64_t, 26> offset_{};
-  std::array<double, 26> cost_{};
-  std::array<std::vector<std::int64_t>, 26> box_{};  // other voxels of each move's bounding box
+  GridMoves moves_;
 
   // Search workspace, reused across queries (stamped, never cleared per query).
   std::vector<double> g_;
