@@ -31,7 +31,7 @@ double path_length(const std::vector<Eigen::Vector3d>& waypoints) {
 }
 
 std::vector<std::string> planner_names() {
-  return {"astar"};
+  return {"astar", "jps", "theta", "classic"};
 }
 
 std::unique_ptr<Planner> make_planner(const std::string& name, const map::DistanceField& field) {
