@@ -1,6 +1,10 @@
 // The planner registry and helpers shared by every planner.
 #include "mavnav/plan/planner.hpp"
 
+#include <algorithm>
+
+#include "mavnav/core/error.hpp"
+
 #include "mavnav/plan/classic.hpp"
 #include "mavnav/plan/grid_search.hpp"
 #include "mavnav/plan/jps.hpp"
@@ -34,7 +38,14 @@ std::vector<std::string> planner_names() {
   return {"astar", "jps", "theta", "classic"};
 }
 
-std::unique_ptr<Planner> make_planner(const std::string& name, const map::DistanceField& field) {
+std::unique_ptr<Planner> make_planner(const std::string& name, const map::DistanceField& field,
+                                      const PlannerParams& params) {
+  const auto names = planner_names();
+  if (std::find(names.begin(), names.end(), name) == names.end()) return nullptr;
+  if (!params.empty()) {
+    throw Error(ErrorKind::kBadInput,
+                "planner '" + name + "' takes no parameter '" + params.begin()->first + "'");
+  }
   if (name == "astar") return std::make_unique<GridSearch>(field);
   if (name == "jps") return std::make_unique<JumpPointSearch>(field);
   if (name == "theta") return std::make_unique<LazyThetaStar>(field);

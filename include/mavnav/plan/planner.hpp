@@ -12,6 +12,7 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <limits>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -37,6 +38,8 @@ struct PlanRequest {
   // When > 0, a start or goal that is not traversable is moved to the nearest traversable voxel
   // centre within this distance (the path still begins and ends at the given points).
   double snap_distance_m = 0.0;
+  // Seed of the randomised planners (the OMPL samplers); the grid planners ignore it.
+  std::uint64_t seed = 1;
 };
 
 struct PlanStats {
@@ -60,11 +63,16 @@ class Planner {
   virtual PlanResult plan(const PlanRequest& request) = 0;
 };
 
+// Named tuning parameters of a planner (e.g. a sampler's range); the grid planners take none.
+using PlannerParams = std::map<std::string, double>;
+
 // The planners this build offers, by name ("astar", …).
 std::vector<std::string> planner_names();
 // A planner over `field` (which must outlive it); nullptr for an unknown name. Planners keep
 // their search workspace between queries, so reuse one for many queries on the same map.
-std::unique_ptr<Planner> make_planner(const std::string& name, const map::DistanceField& field);
+// Throws mavnav::Error(kBadInput) naming a parameter the planner does not take.
+std::unique_ptr<Planner> make_planner(const std::string& name, const map::DistanceField& field,
+                                      const PlannerParams& params = {});
 
 // Length of a polyline (m).
 double path_length(const std::vector<Eigen::Vector3d>& waypoints);
