@@ -32,14 +32,19 @@ endif()
 # Modules add sources by dropping files in their folder.
 file(GLOB_RECURSE MAVNAV_LIB_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/*.cpp)
 list(FILTER MAVNAV_LIB_SOURCES EXCLUDE REGEX "/src/cli/")
-# Development aid: leave modules out of a build (e.g. while one is being rewritten).
-# `view` (the HTML viewer, issue 8) is committed but left out by default until its build steps
-# (npm ci for three.js, Chromium for its test) have passed CI; -DMAVNAV_SKIP_MODULES= builds it.
-set(MAVNAV_SKIP_MODULES "view" CACHE STRING "Modules (src/<m>, tests/<m>) left out of this build")
+# Development aid: leave modules out of a build (e.g. while one is being rewritten). The CLI uses
+# every module, so only a library/tests build works with modules skipped.
+set(MAVNAV_SKIP_MODULES "" CACHE STRING "Modules (src/<m>, tests/<m>) left out of this build")
 foreach(skipped ${MAVNAV_SKIP_MODULES})
   list(FILTER MAVNAV_LIB_SOURCES EXCLUDE REGEX "/src/${skipped}/")
 endforeach()
 add_library(mavnav_core ${MAVNAV_LIB_SOURCES})
+# The viewer inlines three.js from viewer/node_modules (scripts/install-deps runs `npm ci` there).
+if(NOT "view" IN_LIST MAVNAV_SKIP_MODULES AND
+   NOT EXISTS ${PROJECT_SOURCE_DIR}/viewer/node_modules/three/build/three.module.js)
+  message(WARNING "three.js is missing: `mavnav view` and --view will fail until "
+                  "scripts/install-deps (or `npm ci` in viewer/) has run")
+endif()
 set_target_properties(mavnav_core PROPERTIES OUTPUT_NAME mavnav)
 target_include_directories(mavnav_core PUBLIC ${PROJECT_SOURCE_DIR}/include
                            ${OCTOMAP_INCLUDE_DIRS})

@@ -2,6 +2,7 @@
 #include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <sstream>
 
 #include "common.hpp"
 #include "mavnav/core/vehicle.hpp"
@@ -10,6 +11,8 @@
 #include "mavnav/plan/planner.hpp"
 #include "mavnav/traj/min_snap.hpp"
 #include "mavnav/traj/trajectory.hpp"
+#include "mavnav/view/records.hpp"
+#include "mavnav/view/view.hpp"
 
 namespace mavnav::cli {
 
@@ -62,6 +65,7 @@ Runner add_plan_command(CLI::App& app) {
     std::string traj_out;
     std::string vehicle;
     double prefer_extra = 0.3;
+    std::string view;
   };
   auto args = std::make_shared<Args>();
   args->map.add_to(*cmd);
@@ -97,6 +101,8 @@ Runner add_plan_command(CLI::App& app) {
          "--prefer-extra", args->prefer_extra,
          "With --trajectory: first plan with this much more clearance (m), else at --radius")
       ->capture_default_str();
+  cmd->add_option("--view", args->view,
+                  "Also write a self-contained 3D HTML view of the map, path and trajectory");
 
   return [args, names] {
     const Eigen::Vector3d start = parse_point(args->start, "--start");
@@ -166,6 +172,7 @@ Runner add_plan_command(CLI::App& app) {
     nlohmann::json out = plan_to_json(result, args->planner, args->radius);
     if (!grid_metrics.is_null()) out["path"] = grid_metrics;
     int trajectory_exit = kOk;
+    std::vector<view::TrajectorySample> view_trajectory;
     if (args->trajectory && result.status == plan::PlanStatus::kOk) {
       traj::TrajectoryOptions options;
       options.max_speed_m_s = args->vmax;
@@ -179,10 +186,18 @@ Runner add_plan_command(CLI::App& app) {
         std::cerr << "mavnav plan: trajectory " << traj::to_string(t.status) << ": " << t.reason
                   << '\n';
         trajectory_exit = kNoResult;
-      } else if (!args->traj_out.empty()) {
-        std::ofstream csv(args->traj_out);
-        if (!csv) throw UsageError("--traj-out: cannot write " + args->traj_out);
-        traj::write_setpoints_csv(csv, t.trajectory, args->rate);
+      } else {
+        if (!args->traj_out.empty()) {
+          std::ofstream csv(args->traj_out);
+          if (!csv) throw UsageError("--traj-out: cannot write " + args->traj_out);
+          traj::write_setpoints_csv(csv, t.trajectory, args->rate);
+        }
+        if (!args->view.empty()) {
+          // The view reads the setpoints through the same CSV a user would hand `mavnav view`.
+          std::stringstream csv;
+          traj::write_setpoints_csv(csv, t.trajectory, args->rate);
+          view_trajectory = view::read_trajectory_csv(csv, "trajectory");
+        }
       }
       if (!args->json && t.status == traj::TrajectoryStatus::kOk) {
         std::cout << std::fixed << std::setprecision(3) << "trajectory: " << t.metrics.duration_s
@@ -194,6 +209,20 @@ Runner add_plan_command(CLI::App& app) {
       std::ofstream file(args->output);
       if (!file) throw UsageError("-o: cannot write " + args->output);
       file << out.dump(2) << '\n';
+    }
+    if (!args->view.empty()) {
+      std::stringstream record_json(out.dump());
+      const view::PlanRecord record = view::read_plan_json(record_json, "plan");
+      view::ViewScene scene;
+      scene.title = std::filesystem::path(args->map.path).filename().string() + " — " +
+                    args->planner + " plan";
+      scene.path = record.waypoints;
+      scene.safety_radius_m = args->radius;
+      scene.metrics = view::plan_metrics(record);
+      scene.trajectory = view_trajectory;
+      for (auto& m : view::trajectory_metrics(view_trajectory)) scene.metrics.push_back(m);
+      view::write_view_file(args->view, loaded.grid, scene, viewer_dir());
+      if (!args->json) std::cout << "view: " << args->view << '\n';
     }
     if (args->json) {
       print_json(out);

@@ -9,18 +9,6 @@
 #include "mavnav/view/view.hpp"
 
 namespace mavnav::cli {
-namespace {
-
-// The viewer sources and three.js: $MAVNAV_VIEWER_DIR, else the source tree's viewer/ folder.
-std::filesystem::path viewer_dir(const std::string& option) {
-  if (!option.empty()) return option;
-  if (const char* env = std::getenv("MAVNAV_VIEWER_DIR"); env != nullptr && *env != '\0')
-    return env;
-  return std::filesystem::path(MAVNAV_DATA_ROOT) / "viewer";
-}
-
-}  // namespace
-
 Runner add_view_command(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "view", "Write a self-contained 3D HTML view of a map, a plan, a trajectory and a flight");

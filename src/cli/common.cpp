@@ -1,6 +1,7 @@
 #include "common.hpp"
 
 #include <cmath>
+#include <cstdlib>
 #include <iostream>
 #include <sstream>
 
@@ -81,6 +82,13 @@ nlohmann::json finite_or_null(double value) {
 
 void print_json(const nlohmann::json& document) {
   std::cout << document.dump(2) << '\n';
+}
+
+std::filesystem::path viewer_dir(const std::string& option) {
+  if (!option.empty()) return option;
+  if (const char* env = std::getenv("MAVNAV_VIEWER_DIR"); env != nullptr && *env != '\0')
+    return env;
+  return std::filesystem::path(MAVNAV_DATA_ROOT) / "viewer";
 }
 
 }  // namespace mavnav::cli

@@ -5,6 +5,7 @@
 #include <Eigen/Core>
 #include <chrono>
 #include <cstdint>
+#include <filesystem>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -40,6 +41,10 @@ nlohmann::json finite_or_null(double value);
 
 void print_json(const nlohmann::json& document);
 
+// The viewer's assets (template, script, three.js): `option` when given, else $MAVNAV_VIEWER_DIR,
+// else the source tree's viewer/ folder.
+std::filesystem::path viewer_dir(const std::string& option = "");
+
 // Each subcommand registers itself and returns the function that runs it.
 using Runner = std::function<int()>;
 Runner add_info_command(CLI::App& app);
@@ -47,5 +52,7 @@ Runner add_gen_command(CLI::App& app);
 Runner add_plan_command(CLI::App& app);
 Runner add_bench_command(CLI::App& app);
 Runner add_fly_command(CLI::App& app);
+Runner add_view_command(CLI::App& app);
+Runner add_plot_command(CLI::App& app);
 
 }  // namespace mavnav::cli

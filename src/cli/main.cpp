@@ -21,6 +21,8 @@ int main(int argc, char** argv) {
   add(add_plan_command);
   add(add_bench_command);
   add(add_fly_command);
+  add(add_view_command);
+  add(add_plot_command);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
