@@ -66,6 +66,8 @@ Runner add_plan_command(CLI::App& app) {
     std::string vehicle;
     double prefer_extra = 0.3;
     std::string view;
+    double push_away = 0.0;
+    double push_lengthen = path::PushAwayOptions{}.max_lengthening;
   };
   auto args = std::make_shared<Args>();
   args->map.add_to(*cmd);
@@ -101,6 +103,12 @@ Runner add_plan_command(CLI::App& app) {
          "--prefer-extra", args->prefer_extra,
          "With --trajectory: first plan with this much more clearance (m), else at --radius")
       ->capture_default_str();
+  cmd->add_option(
+      "--push-away", args->push_away,
+      "After simplifying, move waypoints toward this preferred clearance (m, > radius)");
+  cmd->add_option("--push-max-lengthen", args->push_lengthen,
+                  "Length increase --push-away may cost, as a fraction of the path's length")
+      ->capture_default_str();
   cmd->add_option("--view", args->view,
                   "Also write a self-contained 3D HTML view of the map, path and trajectory");
 
@@ -110,6 +118,13 @@ Runner add_plan_command(CLI::App& app) {
     const map::UnknownPolicy policy = parse_unknown_policy(args->unknown);
     if (!std::isfinite(args->radius) || args->radius < 0.0) {
       throw UsageError("--radius: must be a finite number >= 0");
+    }
+    if (!std::isfinite(args->push_away) || args->push_away < 0.0 ||
+        (args->push_away > 0.0 && args->push_away <= args->radius)) {
+      throw UsageError("--push-away: the preferred clearance must be a number above --radius");
+    }
+    if (!std::isfinite(args->push_lengthen) || args->push_lengthen < 0.0) {
+      throw UsageError("--push-max-lengthen: must be a finite number >= 0");
     }
     if (!std::isfinite(args->budget_ms) || args->budget_ms <= 0.0) {
       throw UsageError("--budget-ms: must be a positive number");
@@ -152,6 +167,15 @@ Runner add_plan_command(CLI::App& app) {
       const auto start_time = std::chrono::steady_clock::now();
       const path::PathMetrics raw = path::measure(result.waypoints, field);
       result.waypoints = path::simplify(result.waypoints, simplification, field, planned_radius);
+      int push_moves = 0;
+      if (args->push_away > 0.0) {
+        path::PushAwayOptions push;
+        push.preferred_clearance_m = args->push_away;
+        push.max_lengthening = args->push_lengthen;
+        path::PushAwayResult pushed = path::push_away(result.waypoints, field, args->radius, push);
+        result.waypoints = std::move(pushed.path);
+        push_moves = pushed.moves;
+      }
       if (const std::string problem =
               path::verify(result.waypoints, start, goal, field, args->radius);
           !problem.empty() && request.snap_distance_m == 0.0) {
@@ -168,6 +192,11 @@ Runner add_plan_command(CLI::App& app) {
                       {"total_turn_rad", simplified.total_turn_rad},
                       {"waypoint_count", simplified.waypoints},
                       {"planned_radius_m", planned_radius}};
+      if (args->push_away > 0.0) {
+        grid_metrics["push_away"] = {{"preferred_clearance_m", args->push_away},
+                                     {"max_lengthening", args->push_lengthen},
+                                     {"moves", push_moves}};
+      }
     }
     nlohmann::json out = plan_to_json(result, args->planner, args->radius);
     if (!grid_metrics.is_null()) out["path"] = grid_metrics;

@@ -100,8 +100,11 @@ Path simplify(const Path& path, Simplification how, const map::DistanceField& fi
 
 namespace {
 
-// The largest clearance the swept-sphere test proves for segment a→b, found by bisection between
-// the cell-walk lower bound and the endpoint clearances (tighter than the walk's bound alone).
+// A lower bound on the clearance of every point of segment a→b: the better of two valid bounds.
+// (1) The largest radius the swept-sphere test proves, by bisection between the cell-walk bound and
+// the endpoint clearances. (2) Point clearances at samples h apart, less h/2: the distance to a set
+// is 1-Lipschitz and every point lies within h/2 of a sample. (2) is often tighter by a tenth of a
+// voxel or more where the segment runs diagonally past an edge.
 double proven_clearance(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
                         const map::DistanceField& field) {
   double lo = field.segment_min_clearance(a, b);
@@ -116,10 +119,123 @@ double proven_clearance(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
       hi = mid;
     }
   }
-  return lo;
+  const double length = (b - a).norm();
+  const double spacing = field.grid().resolution() / 8.0;
+  const int intervals = std::max(1, static_cast<int>(std::ceil(length / spacing)));
+  const double h = length / intervals;
+  double sampled = std::numeric_limits<double>::infinity();
+  for (int s = 0; s <= intervals && sampled - h / 2.0 > lo; ++s) {
+    sampled = std::min(sampled, field.clearance(a + (b - a) * (double(s) / intervals)));
+  }
+  return std::max(lo, sampled - h / 2.0);
+}
+
+// The sample of a→b (res/4 apart) with the lowest point clearance: where the segment is tightest.
+Eigen::Vector3d tightest_point(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                               const map::DistanceField& field) {
+  const int n =
+      std::max(1, static_cast<int>(std::ceil((b - a).norm() / (field.grid().resolution() / 4.0))));
+  Eigen::Vector3d best = a;
+  double lowest = std::numeric_limits<double>::infinity();
+  for (int s = 0; s <= n; ++s) {
+    const Eigen::Vector3d q = a + (b - a) * (double(s) / n);
+    const double c = field.clearance(q);
+    if (c < lowest) {
+      lowest = c;
+      best = q;
+    }
+  }
+  return best;
+}
+
+double plan_length(const Path& path) {
+  double length = 0.0;
+  for (std::size_t i = 1; i < path.size(); ++i) length += (path[i] - path[i - 1]).norm();
+  return length;
 }
 
 }  // namespace
+
+PushAwayResult push_away(const Path& path, const map::DistanceField& field, double radius_m,
+                         const PushAwayOptions& options) {
+  PushAwayResult result{path, 0};
+  Path& p = result.path;
+  if (p.size() <= 2 || !(options.preferred_clearance_m > radius_m)) return result;
+  const double step = options.step_m > 0.0 ? options.step_m : field.grid().resolution() / 2.0;
+  const double max_length =
+      plan_length(path) * (1.0 + std::max(0.0, options.max_lengthening)) + 1e-12;
+  double length = plan_length(p);
+  // Proven clearance of each segment, kept current as waypoints move.
+  std::vector<double> segment(p.size() - 1);
+  for (std::size_t i = 0; i + 1 < p.size(); ++i)
+    segment[i] = proven_clearance(p[i], p[i + 1], field);
+  const double pref = options.preferred_clearance_m;
+  const auto local = [&](std::size_t i) { return std::min(segment[i - 1], segment[i]); };
+  // Lowest first (water filling): the length budget goes to the tightest spot, not to whichever
+  // waypoint comes first. A waypoint that cannot move stays skipped until a neighbour moves.
+  std::vector<char> stuck(p.size(), 0);
+  for (int attempt = 0; attempt < options.max_attempts; ++attempt) {
+    std::size_t i = 0;
+    for (std::size_t j = 1; j + 1 < p.size(); ++j) {
+      if (!stuck[j] && local(j) < pref && (i == 0 || local(j) < local(i))) i = j;
+    }
+    if (i == 0) break;
+    // Progress is the capped sum of the two clearances: one segment may rise while the other,
+    // pinned by the next waypoint, holds — but the lower of the two never drops.
+    const double lowest = local(i);
+    const double progress = std::min(segment[i - 1], pref) + std::min(segment[i], pref);
+    // Candidates: away from the obstacle the waypoint is nearest to, or from the one its tighter
+    // segments pass closest to (often another edge), at three step sizes; then, where those fail
+    // (the gradient of a diagonal edge is a poor guide), the 26 lattice directions. The first
+    // gradient candidate that qualifies is taken, else the best lattice one.
+    const Eigen::Vector3d gradients[] = {field.gradient(p[i]),
+                                         field.gradient(tightest_point(p[i - 1], p[i], field)),
+                                         field.gradient(tightest_point(p[i], p[i + 1], field))};
+    double best_score = progress + 1e-6;
+    Eigen::Vector3d best_candidate = p[i];
+    double best_before = 0.0, best_after = 0.0, best_length = 0.0;
+    const auto consider = [&](const Eigen::Vector3d& candidate) {
+      const double new_length = length - (p[i] - p[i - 1]).norm() - (p[i + 1] - p[i]).norm() +
+                                (candidate - p[i - 1]).norm() + (p[i + 1] - candidate).norm();
+      if (new_length > max_length) return;
+      const double before = proven_clearance(p[i - 1], candidate, field);
+      const double after = proven_clearance(candidate, p[i + 1], field);
+      const double score = std::min(before, pref) + std::min(after, pref);
+      if (std::min(before, after) < lowest || score <= best_score) return;
+      if (!field.segment_clear(p[i - 1], candidate, radius_m) ||
+          !field.segment_clear(candidate, p[i + 1], radius_m)) {
+        return;
+      }
+      best_score = score;
+      best_candidate = candidate;
+      best_before = before;
+      best_after = after;
+      best_length = new_length;
+    };
+    for (int t = 0; t < 9 && best_candidate == p[i]; ++t) {
+      const Eigen::Vector3d& g = gradients[t / 3];
+      if (g.norm() > 1e-9) consider(p[i] + step / double(1 << (t % 3)) * g.normalized());
+    }
+    for (int d = 0; d < 27 && best_candidate == p[i]; ++d) {
+      const Eigen::Vector3d direction(d % 3 - 1, d / 3 % 3 - 1, d / 9 - 1);
+      if (d != 13) consider(p[i] + step * direction.normalized());
+    }
+    const bool moved = best_candidate != p[i];
+    if (moved) {
+      p[i] = best_candidate;
+      segment[i - 1] = best_before;
+      segment[i] = best_after;
+      length = best_length;
+      ++result.moves;
+    }
+    if (moved) {
+      stuck[i - 1] = stuck[i + 1] = 0;
+    } else {
+      stuck[i] = 1;
+    }
+  }
+  return result;
+}
 
 PathMetrics measure(const Path& path, const map::DistanceField& field) {
   PathMetrics m;

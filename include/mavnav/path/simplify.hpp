@@ -34,6 +34,26 @@ Path shortcut(const Path& path, const map::DistanceField& field, double radius_m
 Path simplify(const Path& path, Simplification how, const map::DistanceField& field,
               double radius_m);
 
+// "Push away": shortcut paths wrap tightly around corners and graze walls at exactly r. This moves
+// interior waypoints along the distance field's gradient, a step at a time, while that raises the
+// proven clearance of their two segments toward `preferred_clearance_m`, keeps both segments clear
+// at `radius_m`, and keeps the whole path within (1 + max_lengthening) × its input length. A move
+// is taken only when it raises the sum of its two segments' clearances (each capped at the
+// preferred value) without lowering the smaller one, so the path's minimum clearance never drops;
+// start and goal never move.
+struct PushAwayOptions {
+  double preferred_clearance_m = 0.0;  // r_pref > radius; nothing moves otherwise
+  double max_lengthening = 0.05;       // allowed length increase, as a fraction of the input's
+  double step_m = 0.0;                 // move per try; 0: half a voxel
+  int max_attempts = 4096;             // tried waypoint moves (the budget)
+};
+struct PushAwayResult {
+  Path path;
+  int moves = 0;  // accepted waypoint moves
+};
+PushAwayResult push_away(const Path& path, const map::DistanceField& field, double radius_m,
+                         const PushAwayOptions& options);
+
 struct PathMetrics {
   double length_m = 0.0;
   double min_clearance_m = 0.0;   // lower bound over every point of every segment
