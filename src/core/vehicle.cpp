@@ -54,7 +54,10 @@ VehicleParams load_vehicle(const std::filesystem::path& path) {
     for (const auto& item : root) {
       const auto key = item.first.as<std::string>();
       if (!known.contains(key)) {
-        throw Error(ErrorKind::kBadInput, file + ": unknown vehicle key '" + key + "'");
+        std::string message = file + ": unknown vehicle key '";
+        message += key;
+        message += '\'';
+        throw Error(ErrorKind::kBadInput, message);
       }
     }
     if (root["name"]) v.name = root["name"].as<std::string>();

@@ -117,7 +117,7 @@ constexpr int kBlock = 16;
 // `metres`, with the clearance in metres rounded toward zero.
 void cube_distance_transform(const VoxelGrid& grid, UnknownPolicy policy, bool blocked_outside,
                              bool metres, float* d2) {
-  const Index3 n = grid.size();
+  const Index3& n = grid.size();
   const double res = grid.resolution();
   const VoxelState* states = grid.states().data();
   const std::int64_t rows = std::int64_t{n.y()} * n.z();

@@ -112,7 +112,8 @@ void powerplant(VoxelGrid& grid, SplitMix64& rng) {
   }
   // A pipe rack: posts every 5 m, and two pipes running north–south at 6 and 7.5 m.
   const double rack_x = rng.uniform(24.0, 27.0);
-  for (double py = 3.0; py <= 47.0; py += 5.0) {
+  for (int post = 0; post <= 8; ++post) {
+    const double py = 3.0 + 5.0 * post;  // 3 … 43 m
     paint.box({rack_x - 0.2, py - 0.2, 0.0}, {rack_x + 0.2, py + 0.2, 8.0});
   }
   paint.horizontal_cylinder(1, rack_x, 6.0, 0.4, 2.0, 48.0);
@@ -123,7 +124,8 @@ void powerplant(VoxelGrid& grid, SplitMix64& rng) {
   }
   // A lattice gantry: two portal frames joined by beams, with diagonal-free bays to fly through.
   const double gy = rng.uniform(38.0, 44.0);
-  for (double gx = 30.0; gx <= 46.0; gx += 4.0) {
+  for (int frame = 0; frame <= 4; ++frame) {
+    const double gx = 30.0 + 4.0 * frame;  // 30 … 46 m
     paint.box({gx - 0.2, gy - 2.2, 0.0}, {gx + 0.2, gy - 1.8, 12.0});
     paint.box({gx - 0.2, gy + 1.8, 0.0}, {gx + 0.2, gy + 2.2, 12.0});
     paint.box({gx - 0.2, gy - 2.2, 11.6}, {gx + 0.2, gy + 2.2, 12.0});
@@ -160,7 +162,7 @@ void city(VoxelGrid& grid, SplitMix64& rng) {
       for (int p = 0; p < parts; ++p) {
         const double w = block / 2.0;
         const double ox = bx + (p % 2) * w;
-        const double oy = by + (p / 2) * w;
+        const double oy = by + (p >= 2 ? w : 0.0);
         const double h = rng.uniform(5.0, extent.z() - 6.0);
         paint.box({ox + 0.5, oy + 0.5, 0.0}, {ox + w - 0.5, oy + w - 0.5, h});
       }
@@ -187,16 +189,20 @@ void indoor(VoxelGrid& grid, SplitMix64& rng) {
   for (int level = 0; level < 2; ++level) {
     const double z0 = level * storey + (level == 0 ? wall : slab);
     const double z1 = (level + 1) * storey - slab;
-    for (double wx = 10.0; wx < extent.x() - 1.0; wx += 10.0) {
+    for (int i = 1; 10.0 * i < extent.x() - 1.0; ++i) {
+      const double wx = 10.0 * i;
       paint.box({wx - wall / 2, 0.0, z0}, {wx + wall / 2, extent.y(), z1});
-      for (double wy = 0.0; wy + 10.0 <= extent.y() + 1e-9; wy += 10.0) {
+      for (int j = 0; 10.0 * j + 10.0 <= extent.y() + 1e-9; ++j) {
+        const double wy = 10.0 * j;
         const double door = wy + rng.uniform(2.0, 7.0);
         paint.box({wx - wall, door, z0}, {wx + wall, door + 1.6, z0 + 2.4}, VoxelState::kFree);
       }
     }
-    for (double wy = 10.0; wy < extent.y() - 1.0; wy += 10.0) {
+    for (int j = 1; 10.0 * j < extent.y() - 1.0; ++j) {
+      const double wy = 10.0 * j;
       paint.box({0.0, wy - wall / 2, z0}, {extent.x(), wy + wall / 2, z1});
-      for (double wx = 0.0; wx + 10.0 <= extent.x() + 1e-9; wx += 10.0) {
+      for (int i = 0; 10.0 * i + 10.0 <= extent.x() + 1e-9; ++i) {
+        const double wx = 10.0 * i;
         const double door = wx + rng.uniform(2.0, 7.0);
         paint.box({door, wy - wall, z0}, {door + 1.6, wy + wall, z0 + 2.4}, VoxelState::kFree);
       }
