@@ -217,7 +217,8 @@ PushAwayResult push_away(const Path& path, const map::DistanceField& field, doub
       if (g.norm() > 1e-9) consider(p[i] + step / double(1 << (t % 3)) * g.normalized());
     }
     for (int d = 0; d < 27 && best_candidate == p[i]; ++d) {
-      const Eigen::Vector3d direction(d % 3 - 1, d / 3 % 3 - 1, d / 9 - 1);
+      const int dx = d % 3 - 1, dy = (d / 3) % 3 - 1, dz = d / 9 - 1;  // the 3×3×3 lattice
+      const Eigen::Vector3d direction{double(dx), double(dy), double(dz)};
       if (d != 13) consider(p[i] + step * direction.normalized());
     }
     const bool moved = best_candidate != p[i];

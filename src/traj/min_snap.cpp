@@ -700,7 +700,8 @@ TrajectoryResult generate_trajectory(const std::vector<Eigen::Vector3d>& waypoin
     const int pieces =
         static_cast<int>(std::min(1e5, std::ceil(length / options.max_segment_length_m - 1e-9)));
     for (int p = 1; p <= std::max(pieces, 1); ++p) {
-      points.push_back(path[i - 1] + (path[i] - path[i - 1]) * (static_cast<double>(p) / pieces));
+      points.emplace_back(path[i - 1] +
+                          (path[i] - path[i - 1]) * (static_cast<double>(p) / pieces));
     }
   }
   StartState start;
@@ -782,7 +783,7 @@ Trajectory trapezoid_trajectory(const std::vector<Eigen::Vector3d>& waypoints, d
     coefficients.insert(coefficients.end(), {yaw_rad, 0.0, 0.0});
   };
   for (std::size_t i = 1; i < waypoints.size(); ++i) {
-    const Eigen::Vector3d from = waypoints[i - 1];
+    const Eigen::Vector3d& from = waypoints[i - 1];
     const double length = (waypoints[i] - from).norm();
     if (length <= kDuplicateDistance) continue;
     const Eigen::Vector3d u = (waypoints[i] - from) / length;

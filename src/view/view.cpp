@@ -95,7 +95,7 @@ void push3(std::vector<float>& out, const Eigen::Vector3d& v) {
 bool collect_cubes(const map::VoxelGrid& grid, map::VoxelState state, int level, bool hide_interior,
                    std::size_t budget, std::vector<Cube>& cubes) {
   cubes.clear();
-  const map::Index3 fine = grid.size();
+  const map::Index3& fine = grid.size();
   const map::Index3 coarse = (fine.array() + (level - 1)) / level;
   if (coarse.maxCoeff() > 65535) return false;
   const std::int64_t nx = coarse.x(), ny = coarse.y(), nz = coarse.z();
