@@ -6,7 +6,9 @@
 #include "common.hpp"
 #include "mavnav/core/error.hpp"
 
-int main(int argc, char** argv) {
+namespace {
+
+int run(int argc, char** argv) {
   using namespace mavnav::cli;
   CLI::App app{"mavnav: plan and fly a multirotor MAV to a 3D waypoint through an occupancy map"};
   app.require_subcommand(1);
@@ -53,4 +55,16 @@ int main(int argc, char** argv) {
     return 1;
   }
   return kBadInput;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  // Nothing may escape main: even setting up the command line can throw (e.g. bad_alloc).
+  try {
+    return run(argc, argv);
+  } catch (...) {
+    std::cerr << "mavnav: internal error\n";
+    return 1;
+  }
 }
