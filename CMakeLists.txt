@@ -32,6 +32,9 @@ endif()
 # Modules add sources by dropping files in their folder.
 file(GLOB_RECURSE MAVNAV_LIB_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/*.cpp)
 list(FILTER MAVNAV_LIB_SOURCES EXCLUDE REGEX "/src/cli/")
+if(NOT MAVNAV_WITH_OMPL)
+  list(FILTER MAVNAV_LIB_SOURCES EXCLUDE REGEX "/src/plan/ompl_planners.cpp$")
+endif()
 # Development aid: leave modules out of a build (e.g. while one is being rewritten).
 # `view` (the HTML viewer, issue 8) is committed but left out by default until its build steps
 # (npm ci for three.js, Chromium for its test) have passed CI; -DMAVNAV_SKIP_MODULES= builds it.
@@ -46,6 +49,18 @@ target_include_directories(mavnav_core PUBLIC ${PROJECT_SOURCE_DIR}/include
 target_link_libraries(mavnav_core PUBLIC Eigen3::Eigen ${OCTOMAP_LIBRARIES} TBB::tbb
                       PRIVATE mavnav_warnings nlohmann_json::nlohmann_json yaml-cpp)
 target_compile_definitions(mavnav_core PUBLIC EIGEN_MPL2_ONLY)
+# OMPL sampling planners (src/plan/ompl_planners.cpp). Debian's libompl-dev 1.5.2 ships a CMake
+# config whose OMPL_LIBRARIES names boost .so links no installed package provides (and a broken
+# pkg-config file), so only libompl itself is linked; its own dependencies load with it. OMPL's
+# headers stay private to mavnav_core, as system headers (not ours to keep -Wpedantic clean);
+# MAVNAV_HAVE_OMPL tells users of the library that the `ompl-*` planners exist.
+if(MAVNAV_WITH_OMPL)
+  find_package(ompl 1.5 REQUIRED)
+  find_library(MAVNAV_OMPL_LIBRARY NAMES ompl HINTS ${OMPL_LIBRARY_DIRS} REQUIRED)
+  target_include_directories(mavnav_core SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})
+  target_link_libraries(mavnav_core PRIVATE ${MAVNAV_OMPL_LIBRARY})
+  target_compile_definitions(mavnav_core PUBLIC MAVNAV_HAVE_OMPL=1)
+endif()
 
 file(GLOB_RECURSE MAVNAV_CLI_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/cli/*.cpp)
 foreach(skipped ${MAVNAV_SKIP_MODULES})

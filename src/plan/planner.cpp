@@ -8,6 +8,9 @@
 #include "mavnav/plan/classic.hpp"
 #include "mavnav/plan/grid_search.hpp"
 #include "mavnav/plan/jps.hpp"
+#ifdef MAVNAV_HAVE_OMPL
+#include "mavnav/plan/ompl_planners.hpp"
+#endif
 #include "mavnav/plan/theta.hpp"
 
 namespace mavnav::plan {
@@ -35,13 +38,22 @@ double path_length(const std::vector<Eigen::Vector3d>& waypoints) {
 }
 
 std::vector<std::string> planner_names() {
-  return {"astar", "jps", "theta", "classic"};
+  std::vector<std::string> names = {"astar", "jps", "theta", "classic"};
+#ifdef MAVNAV_HAVE_OMPL
+  for (auto& name : ompl_planner_names()) names.push_back(std::move(name));
+#endif
+  return names;
 }
 
 std::unique_ptr<Planner> make_planner(const std::string& name, const map::DistanceField& field,
                                       const PlannerParams& params) {
   const auto names = planner_names();
   if (std::find(names.begin(), names.end(), name) == names.end()) return nullptr;
+#ifdef MAVNAV_HAVE_OMPL
+  if (const std::optional<OmplAlgorithm> algorithm = parse_ompl_algorithm(name)) {
+    return std::make_unique<OmplPlanner>(field, *algorithm, ompl_settings(*algorithm, params));
+  }
+#endif
   if (!params.empty()) {
     throw Error(ErrorKind::kBadInput,
                 "planner '" + name + "' takes no parameter '" + params.begin()->first + "'");
