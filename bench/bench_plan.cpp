@@ -1,14 +1,21 @@
-// Grid planners on the Moving AI 3D benchmark (Warframe maps): A* (`astar`) against Jump Point
-// Search (`jps`) on the same scenarios in one run. Per map and planner: wall time per scenario,
-// expansions per scenario and per second, scenarios whose length misses the published optimum
-// (must be 0), and for jps the speed-up over astar on the same scenarios.
+// Grid planners on the same queries in one run: A* (`astar`), Jump Point Search (`jps`) and Lazy
+// Theta* (`theta`).
+// - Moving AI 3D benchmark (Warframe maps, r = 0): per map and planner, CPU time per scenario
+//   (mean, median, p99; the thread's CPU clock, as the machine is shared), expansions per scenario
+//   and per second, scenarios whose length misses the published optimum (astar/jps; must be 0) and
+//   the time ratio to astar on the same scenarios.
+// - EuRoC power plant (data/euroc_power_plant_2015.bt, r = 0.5 m): 200 random connected queries
+//   (centre clearance ≥ r, one component, ≥ 10 m apart, SplitMix64 seed 2015), same counters.
 //
-//   mavnav_bench_plan [--benchmark_filter=Complex]   (MAVNAV_BENCH_EVERY=n overrides the sampling)
+//   mavnav_bench_plan [--benchmark_filter=Complex]   (MAVNAV_BENCH_EVERY=n overrides the Moving AI
+//                                                     sampling, MAVNAV_BENCH_QUERIES=n the
+//                                                     power-plant query count)
 #include <benchmark/benchmark.h>
 
-#include <chrono>
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <ctime>
 #include <filesystem>
 #include <limits>
 #include <map>
@@ -17,10 +24,12 @@
 #include <vector>
 
 #include "mavnav/map/distance_field.hpp"
+#include "mavnav/map/generate.hpp"
 #include "mavnav/map/map_io.hpp"
 #include "mavnav/plan/grid_search.hpp"
 #include "mavnav/plan/jps.hpp"
 #include "mavnav/plan/scenario.hpp"
+#include "mavnav/plan/theta.hpp"
 
 namespace {
 
@@ -28,42 +37,106 @@ using mavnav::plan::PlanRequest;
 using mavnav::plan::PlanResult;
 using mavnav::plan::PlanStatus;
 
-struct LoadedScenarios {
-  mavnav::plan::ScenarioFile file;
-  std::unique_ptr<mavnav::map::LoadedMap> map;
-  std::unique_ptr<mavnav::map::DistanceField> field;
+struct Query {
+  Eigen::Vector3d start;
+  Eigen::Vector3d goal;
+  double optimal_length = -1.0;  // published optimum, < 0 when unknown
 };
 
-// One map in memory at a time (the large ones need a few GB with both planners' workspaces).
-LoadedScenarios* load_cached(const std::string& name) {
-  static std::string loaded_name;
-  static std::unique_ptr<LoadedScenarios> loaded;
-  if (loaded_name == name) return loaded.get();
+struct DataSet {
+  std::string name;
+  double radius_m = 0.0;
+  std::unique_ptr<mavnav::map::VoxelGrid> grid;
+  std::unique_ptr<mavnav::map::DistanceField> field;
+  std::vector<Query> queries;
+};
+
+int env_int(const char* name, int fallback) {
+  const char* v = std::getenv(name);
+  return v == nullptr ? fallback : std::max(1, std::atoi(v));
+}
+
+// One data set in memory at a time (the large maps need a few GB with the planners' workspaces).
+DataSet* load_cached(const std::string& name, int every) {
+  static std::unique_ptr<DataSet> loaded;
+  if (loaded && loaded->name == name) return loaded.get();
   loaded.reset();
-  loaded_name = name;
-  const std::filesystem::path path =
-      std::filesystem::path(MAVNAV_SHARED_DATA_DIR) / "movingai3d" / name;
-  if (!std::filesystem::exists(path)) return nullptr;
-  loaded = std::make_unique<LoadedScenarios>();
-  loaded->file = mavnav::plan::load_movingai_scenarios(path);
-  loaded->map =
-      std::make_unique<mavnav::map::LoadedMap>(mavnav::map::load_map(loaded->file.map_path));
-  loaded->field = std::make_unique<mavnav::map::DistanceField>(
-      loaded->map->grid, mavnav::map::UnknownPolicy::kOccupied);
+  auto data = std::make_unique<DataSet>();
+  data->name = name;
+  if (name == "euroc") {
+    std::filesystem::path path =
+        std::filesystem::path(MAVNAV_SOURCE_DIR) / "data" / "euroc_power_plant_2015.bt";
+    if (!std::filesystem::exists(path)) return nullptr;
+    data->radius_m = 0.5;
+    data->grid = std::make_unique<mavnav::map::VoxelGrid>(mavnav::map::load_map(path).grid);
+    data->field = std::make_unique<mavnav::map::DistanceField>(
+        *data->grid, mavnav::map::UnknownPolicy::kOccupied);
+    mavnav::plan::GridSearch helper(*data->field);
+    const auto& trav = helper.traversability(data->radius_m);
+    const mavnav::map::VoxelGrid& grid = *data->grid;
+    mavnav::map::SplitMix64 rng(2015);
+    const int wanted = env_int("MAVNAV_BENCH_QUERIES", 200);
+    std::int32_t component = 0;
+    std::vector<mavnav::map::Index3> points;
+    for (int draw = 0; draw < 10'000'000 && static_cast<int>(points.size()) < 2 * wanted; ++draw) {
+      const mavnav::map::Index3 v(rng.integer(0, grid.size().x() - 1),
+                                  rng.integer(0, grid.size().y() - 1),
+                                  rng.integer(0, grid.size().z() - 1));
+      if (data->field->centre_clearance(v) < data->radius_m) continue;
+      const std::int32_t c = trav.component[helper.padded_index(v)];
+      if (c == 0 || (component != 0 && c != component)) continue;
+      if (points.size() % 2 == 1 && (grid.centre(v) - grid.centre(points.back())).norm() < 10.0) {
+        continue;
+      }
+      component = c;
+      points.push_back(v);
+    }
+    for (std::size_t i = 0; i + 1 < points.size(); i += 2) {
+      data->queries.push_back({grid.centre(points[i]), grid.centre(points[i + 1])});
+    }
+  } else {
+    const std::filesystem::path path =
+        std::filesystem::path(MAVNAV_SHARED_DATA_DIR) / "movingai3d" / (name + ".3dmap.3dscen");
+    if (!std::filesystem::exists(path)) return nullptr;
+    const mavnav::plan::ScenarioFile file = mavnav::plan::load_movingai_scenarios(path);
+    data->grid =
+        std::make_unique<mavnav::map::VoxelGrid>(mavnav::map::load_map(file.map_path).grid);
+    data->field = std::make_unique<mavnav::map::DistanceField>(
+        *data->grid, mavnav::map::UnknownPolicy::kOccupied);
+    for (std::size_t i = 0; i < file.scenarios.size(); i += every) {
+      const auto& s = file.scenarios[i];
+      data->queries.push_back({s.start, s.goal, s.optimal_length});
+    }
+  }
+  loaded = std::move(data);
   return loaded.get();
 }
 
-// Seconds per scenario of astar, by map, for the speed-up counter of the jps run that follows.
-std::map<std::string, double>& astar_seconds() {
-  static std::map<std::string, double> seconds;
-  return seconds;
+// CPU time of this thread (ms): on a shared machine wall time mostly measures the other jobs.
+double thread_cpu_ms() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return double(t.tv_sec) * 1e3 + double(t.tv_nsec) * 1e-6;
 }
 
-void BM_Scenarios(benchmark::State& state, const std::string& name, const std::string& planner,
-                  int every) {
-  LoadedScenarios* data = load_cached(name);
+// Milliseconds per query of astar, by data set, for the ratio counters of the planners after it.
+std::map<std::string, double>& astar_ms() {
+  static std::map<std::string, double> ms;
+  return ms;
+}
+
+double quantile(std::vector<double> values, double q) {
+  if (values.empty()) return std::nan("");
+  std::sort(values.begin(), values.end());
+  const auto k = static_cast<std::size_t>(std::ceil(q * double(values.size()))) - 1;
+  return values[std::min(values.size() - 1, k)];
+}
+
+void BM_Queries(benchmark::State& state, const std::string& set, const std::string& planner,
+                int every) {
+  DataSet* data = load_cached(set, every);
   if (data == nullptr) {
-    state.SkipWithError(("missing ../shared/data/movingai3d/" + name).c_str());
+    state.SkipWithError(("missing data set " + set).c_str());
     return;
   }
   std::unique_ptr<mavnav::plan::Planner> search;
@@ -72,70 +145,73 @@ void BM_Scenarios(benchmark::State& state, const std::string& name, const std::s
     search = limit == nullptr
                  ? std::make_unique<mavnav::plan::JumpPointSearch>(*data->field)
                  : std::make_unique<mavnav::plan::JumpPointSearch>(*data->field, std::atoi(limit));
+  } else if (planner == "theta") {
+    search = std::make_unique<mavnav::plan::LazyThetaStar>(*data->field);
   } else {
     search = std::make_unique<mavnav::plan::GridSearch>(*data->field);
   }
   // The per-radius traversability is built once per planner; keep it out of the timing.
   {
     PlanRequest warm;
-    warm.start = data->file.scenarios.front().start;
+    warm.start = data->queries.front().start;
     warm.goal = warm.start;
+    warm.radius_m = data->radius_m;
     (void)search->plan(warm);
   }
   std::int64_t expanded = 0;
-  int scenarios = 0;
   int wrong = 0;
-  double seconds = 0.0;
+  int failed = 0;
+  std::vector<double> ms;
   for (auto _ : state) {
-    for (std::size_t i = 0; i < data->file.scenarios.size(); i += every) {
-      const auto& s = data->file.scenarios[i];
+    for (const Query& query : data->queries) {
       PlanRequest q;
-      q.start = s.start;
-      q.goal = s.goal;
-      q.radius_m = 0.0;
+      q.start = query.start;
+      q.goal = query.goal;
+      q.radius_m = data->radius_m;
       q.budget.time_ms = std::numeric_limits<double>::infinity();
-      const auto t0 = std::chrono::steady_clock::now();
+      const double t0 = thread_cpu_ms();
       const PlanResult r = search->plan(q);
-      seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      ms.push_back(thread_cpu_ms() - t0);
       benchmark::DoNotOptimize(r.length_m);
       expanded += r.stats.expanded;
-      ++scenarios;
-      if (r.status != PlanStatus::kOk ||
-          std::abs(r.length_m - s.optimal_length) > 1e-6 * s.optimal_length) {
+      if (r.status != PlanStatus::kOk) ++failed;
+      if (planner != "theta" && query.optimal_length >= 0.0 &&
+          (r.status != PlanStatus::kOk ||
+           std::abs(r.length_m - query.optimal_length) > 1e-8 + 1e-9 * query.optimal_length)) {
         ++wrong;
       }
     }
   }
-  const double per_scenario = seconds / std::max(1, scenarios);
-  state.counters["scenarios"] = scenarios;
-  state.counters["ms_per_scenario"] = per_scenario * 1e3;
-  state.counters["expanded_per_scenario"] = double(expanded) / std::max(1, scenarios);
-  state.counters["expansions_per_s"] = double(expanded) / std::max(seconds, 1e-12);
-  state.counters["not_optimal"] = wrong;
+  double total_ms = 0.0;
+  for (const double t : ms) total_ms += t;
+  const double n = std::max<double>(1.0, double(ms.size()));
+  state.counters["queries"] = double(ms.size());
+  state.counters["failed"] = failed;
+  state.counters["ms_mean"] = total_ms / n;
+  state.counters["ms_median"] = quantile(ms, 0.5);
+  state.counters["ms_p99"] = quantile(ms, 0.99);
+  state.counters["expanded_per_query"] = double(expanded) / n;
+  state.counters["expansions_per_s"] = double(expanded) / std::max(total_ms * 1e-3, 1e-12);
+  if (planner != "theta") state.counters["not_optimal"] = wrong;
   if (planner == "astar") {
-    astar_seconds()[name] = per_scenario;
-  } else if (astar_seconds().count(name) != 0) {
-    state.counters["speedup_vs_astar"] = astar_seconds()[name] / per_scenario;
+    astar_ms()[set] = total_ms / n;
+  } else if (astar_ms().count(set) != 0) {
+    state.counters["time_vs_astar"] = (total_ms / n) / std::max(astar_ms()[set], 1e-12);
   }
-}
-
-int sampling(int fallback) {
-  const char* every = std::getenv("MAVNAV_BENCH_EVERY");
-  if (every == nullptr) return fallback;
-  return std::max(1, std::atoi(every));
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  const std::vector<std::pair<std::string, int>> maps = {{"Simple.3dmap.3dscen", sampling(10)},
-                                                         {"Complex.3dmap.3dscen", sampling(10)},
-                                                         {"DA1.3dmap.3dscen", sampling(100)},
-                                                         {"BC1.3dmap.3dscen", sampling(100)}};
-  for (const auto& [name, every] : maps) {
-    for (const std::string planner : {"astar", "jps"}) {
-      const std::string label = name.substr(0, name.find('.'));
-      benchmark::RegisterBenchmark(("plan/" + label + "/" + planner).c_str(), BM_Scenarios, name,
+  const std::vector<std::pair<std::string, int>> sets = {
+      {"Simple", env_int("MAVNAV_BENCH_EVERY", 10)},
+      {"Complex", env_int("MAVNAV_BENCH_EVERY", 10)},
+      {"DA1", env_int("MAVNAV_BENCH_EVERY", 100)},
+      {"BC1", env_int("MAVNAV_BENCH_EVERY", 100)},
+      {"euroc", 1}};
+  for (const auto& [set, every] : sets) {
+    for (const std::string planner : {"astar", "jps", "theta"}) {
+      benchmark::RegisterBenchmark(("plan/" + set + "/" + planner).c_str(), BM_Queries, set,
                                    planner, every)
           ->Iterations(1)
           ->Unit(benchmark::kMillisecond);

@@ -1,27 +1,24 @@
 #include "mavnav/plan/grid_search.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <chrono>
 #include <cmath>
 #include <iomanip>
 #include <limits>
 #include <sstream>
 
+#include "mavnav/core/error.hpp"
+
 namespace mavnav::plan {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kSameFRelative = 1e-12;
 std::string metres(double v) {
   std::ostringstream s;
   s << std::fixed << std::setprecision(2) << v << " m";
   return s.str();
-}
-
-bool heap_less(double fa, double ga, std::int64_t na, double fb, double gb, std::int64_t nb) {
-  // Min-heap on f; among equal f the deeper node (larger g) first; then the lower index.
-  if (fa != fb) return fa > fb;
-  if (ga != gb) return ga < gb;
-  return na > nb;
 }
 
 }  // namespace
@@ -32,6 +29,13 @@ GridSearch::GridSearch(const map::DistanceField& field) : field_(field) {
   stride_y_ = padded_size_.x();
   stride_z_ = std::int64_t{padded_size_.x()} * padded_size_.y();
   moves_ = GridMoves(stride_y_, stride_z_);
+  // The open list stores 32-bit voxel indices; a grid that large (64 GB of search state) could
+  // not be searched anyway.
+  if (stride_z_ * padded_size_.z() >= (std::int64_t{1} << 32)) {
+    throw Error(ErrorKind::kResourceLimit,
+                "grid search: " + std::to_string(n.x()) + " x " + std::to_string(n.y()) + " x " +
+                    std::to_string(n.z()) + " voxels exceed the 2^32-voxel search limit");
+  }
 }
 
 std::int64_t GridSearch::padded_index(const map::Index3& v) const {
@@ -39,9 +43,14 @@ std::int64_t GridSearch::padded_index(const map::Index3& v) const {
 }
 
 map::Index3 GridSearch::unpadded(std::int64_t padded) const {
-  const auto z = static_cast<int>(padded / stride_z_);
-  const std::int64_t rest = padded - z * stride_z_;
-  return {static_cast<int>(rest % stride_y_) - 1, static_cast<int>(rest / stride_y_) - 1, z - 1};
+  // 32-bit division (the constructor bounds the grid): several times cheaper than 64-bit.
+  const auto p = static_cast<std::uint32_t>(padded);
+  const auto sy = static_cast<std::uint32_t>(stride_y_);
+  const auto sz = static_cast<std::uint32_t>(stride_z_);
+  const std::uint32_t z = p / sz;
+  const std::uint32_t rest = p - z * sz;
+  const std::uint32_t y = rest / sy;
+  return {static_cast<int>(rest - y * sy) - 1, static_cast<int>(y) - 1, static_cast<int>(z) - 1};
 }
 
 const Traversability& GridSearch::traversability(double radius_m) {
@@ -52,7 +61,7 @@ const Traversability& GridSearch::traversability(double radius_m) {
   t.radius_m = radius_m;
   const map::VoxelGrid& grid = field_.grid();
   const std::int64_t padded_count = stride_z_ * padded_size_.z();
-  t.traversable.assign(static_cast<std::size_t>(padded_count), 0);
+  t.traversable.assign(static_cast<std::size_t>(padded_count) + kLegalMovesTail, 0);
   for (int z = 0; z < grid.size().z(); ++z) {
     for (int y = 0; y < grid.size().y(); ++y) {
       const std::int64_t src = grid.linear_index(map::Index3(0, y, z));
@@ -264,65 +273,75 @@ PlanResult GridSearch::plan(const PlanRequest& request) {
   const std::int64_t start_node = query.start_node;
   const std::int64_t goal_node = query.goal_node;
   // A* with the octile heuristic.
+  const std::uint8_t* traversable = trav.traversable.data();
   const std::int64_t padded_count = stride_z_ * padded_size_.z();
-  if (g_.size() != static_cast<std::size_t>(padded_count)) {
-    g_.assign(static_cast<std::size_t>(padded_count), kInf);
-    parent_.assign(static_cast<std::size_t>(padded_count), 0);
-    stamp_.assign(static_cast<std::size_t>(padded_count), 0);
+  if (nodes_.size() != static_cast<std::size_t>(padded_count)) {
+    nodes_.reset(static_cast<std::size_t>(padded_count));
     query_ = 0;
   }
   query_ += 2;
   if (query_ == 0 || query_ + 1 == 0) {  // wrapped: clear once every 2³¹ queries
-    std::fill(stamp_.begin(), stamp_.end(), 0U);
+    nodes_.zero();
     query_ = 2;
   }
   const std::uint32_t seen = query_;
   const std::uint32_t closed = query_ + 1;
   const map::Index3 goal_v = unpadded(goal_node);
-  const auto h = [&](const map::Index3& v) {
-    return octile_distance(goal_v.x() - v.x(), goal_v.y() - v.y(), goal_v.z() - v.z());
-  };
-  const auto push = [&](double f, double g, std::int64_t node) {
-    heap_.push_back({f, g, node});
-    std::push_heap(heap_.begin(), heap_.end(), [](const HeapEntry& a, const HeapEntry& b) {
-      return heap_less(a.f, a.g, a.node, b.f, b.g, b.node);
-    });
-  };
   heap_.clear();
-  g_[start_node] = 0.0;
-  stamp_[start_node] = seen;
-  push(h(unpadded(start_node)), 0.0, start_node);
+  same_f_.clear();
+  nodes_[start_node] = NodeRecord{0.0, seen, 0};
+  {
+    const map::Index3 d = goal_v - unpadded(start_node);
+    heap_.push(
+        {octile_distance(d.x(), d.y(), d.z()), 0.0F, static_cast<std::uint32_t>(start_node)});
+  }
   bool found = false;
-  while (!heap_.empty()) {
-    std::pop_heap(heap_.begin(), heap_.end(), [](const HeapEntry& a, const HeapEntry& b) {
-      return heap_less(a.f, a.g, a.node, b.f, b.g, b.node);
-    });
-    const HeapEntry top = heap_.back();
-    heap_.pop_back();
-    if (stamp_[top.node] == closed || top.g > g_[top.node]) continue;
-    stamp_[top.node] = closed;
-    if (top.node == goal_node) {
+  // Entries whose f is within rounding of the f last taken from the heap (the open list's
+  // minimum; f never decreases along a path, the heuristic being consistent) skip the heap and go
+  // on a LIFO stack that is expanded first: in open space most neighbours keep f, and the heap's
+  // sift-down was the search's main cost. Equal path costs summed in different orders differ in
+  // the last bits, hence the relative tolerance (far below the 1e-6 voxel gaps between distinct
+  // costs of paths up to thousands of moves, so the result is the optimum to rounding).
+  double same_f_bound = 0.0;
+  for (;;) {
+    HeapEntry top;
+    if (!same_f_.empty()) {
+      top = same_f_.back();
+      same_f_.pop_back();
+    } else if (!heap_.empty()) {
+      top = heap_.pop();
+      same_f_bound = top.f * (1.0 + kSameFRelative);
+    } else {
+      break;
+    }
+    const std::int64_t node = top.node;
+    NodeRecord& current = nodes_[node];
+    if (current.stamp == closed) continue;
+    current.stamp = closed;
+    if (node == goal_node) {
       found = true;
       break;
     }
     if (budget_exceeded(query, request, ++result.stats.expanded, result)) return result;
-    const map::Index3 v = unpadded(top.node);
-    for (int m = 0; m < 26; ++m) {
-      const std::int64_t next = top.node + moves_.offset[m];
-      if (!trav.traversable[next] || stamp_[next] == closed) continue;
-      bool box_clear = true;
-      for (const std::int64_t b : moves_.box[m])
-        box_clear = box_clear && trav.traversable[top.node + b];
-      if (!box_clear) continue;
-      const double g = top.g + moves_.cost[m];
-      if (stamp_[next] != seen) {
-        stamp_[next] = seen;
-        g_[next] = kInf;
-      }
-      if (g < g_[next]) {
-        g_[next] = g;
-        parent_[next] = static_cast<std::uint8_t>(m);
-        push(g + h(v + moves_.dir[m]), g, next);
+    const double g_here = current.g;
+    const map::Index3 to_goal = goal_v - unpadded(node);
+    for (std::uint32_t rest = legal_moves(traversable, node, stride_y_, stride_z_); rest != 0;
+         rest &= rest - 1) {
+      const int m = std::countr_zero(rest);
+      const std::int64_t next = node + moves_.offset[m];
+      NodeRecord& neighbour = nodes_[next];
+      if (neighbour.stamp == closed) continue;
+      const double g = g_here + moves_.cost[m];
+      if (neighbour.stamp != seen || g < neighbour.g) {
+        neighbour = NodeRecord{g, seen, static_cast<std::uint8_t>(m)};
+        const map::Index3 d = to_goal - moves_.dir[m];
+        const HeapEntry entry{g + octile_distance(d.x(), d.y(), d.z()), static_cast<float>(g),
+                              static_cast<std::uint32_t>(next)};
+        if (entry.f <= same_f_bound) {
+          same_f_.push_back(entry);
+        } else {
+          heap_.push(entry);
+        }
       }
     }
   }
@@ -332,7 +351,8 @@ PlanResult GridSearch::plan(const PlanRequest& request) {
     return result;
   }
   std::vector<std::int64_t> nodes;
-  for (std::int64_t node = goal_node; node != start_node; node -= moves_.offset[parent_[node]]) {
+  for (std::int64_t node = goal_node; node != start_node;
+       node -= moves_.offset[nodes_[node].parent]) {
     nodes.push_back(node);
   }
   nodes.push_back(start_node);

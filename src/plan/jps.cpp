@@ -302,14 +302,16 @@ PlanResult JumpPointSearch::plan(const PlanRequest& request) {
   goal_node_ = query.goal_node;
 
   if (g_.size() != static_cast<std::size_t>(padded_count_)) {
-    g_.assign(static_cast<std::size_t>(padded_count_), kInf);
-    parent_.assign(static_cast<std::size_t>(padded_count_), 0);
-    arrived_.assign(static_cast<std::size_t>(padded_count_), 0);
-    stamp_.assign(static_cast<std::size_t>(padded_count_), 0);
+    // Zeroed (calloc) arrays: stamp 0 marks every voxel unseen, and pages no search reaches are
+    // never touched (the old up-front fill cost ≈ 1 s of the first query on a 67 M-voxel map).
+    g_.reset(static_cast<std::size_t>(padded_count_));
+    parent_.reset(static_cast<std::size_t>(padded_count_));
+    arrived_.reset(static_cast<std::size_t>(padded_count_));
+    stamp_.reset(static_cast<std::size_t>(padded_count_));
     query_ = 0;
   }
   if (++query_ == 0) {  // wrapped: clear once every 2³² queries
-    std::fill(stamp_.begin(), stamp_.end(), 0U);
+    stamp_.zero();
     query_ = 1;
   }
   const std::uint32_t seen = query_;

@@ -10,6 +10,7 @@
 #include "mavnav/map/generate.hpp"
 #include "mavnav/map/map_io.hpp"
 #include "mavnav/path/simplify.hpp"
+#include "reference.hpp"
 #include "test_support.hpp"
 
 namespace mavnav::plan {
@@ -193,27 +194,11 @@ TEST(Classic, PowerPlantQueriesHonest) {
   ClassicPlanner planner(field);
   GridSearch astar(field);
   const double r = 0.5;
-  const Traversability& trav = astar.traversability(r);
-  map::SplitMix64 rng(42);
   const int wanted = sanitized() ? 2 : 8;
-  std::int32_t component = 0;
-  std::vector<Index3> points;
-  for (int attempt = 0; attempt < 200000 && static_cast<int>(points.size()) < 2 * wanted;
-       ++attempt) {
-    const Index3 v(rng.integer(0, grid.size().x() - 1), rng.integer(0, grid.size().y() - 1),
-                   rng.integer(0, grid.size().z() - 1));
-    if (field.centre_clearance(v) < r) continue;
-    const std::int32_t c = trav.component[astar.padded_index(v)];
-    if (c == 0 || (component != 0 && c != component)) continue;
-    if (points.size() % 2 == 1 && (grid.centre(v) - grid.centre(points.back())).norm() < 10.0) {
-      continue;
-    }
-    component = c;
-    points.push_back(v);
-  }
-  ASSERT_EQ(static_cast<int>(points.size()), 2 * wanted);
-  for (std::size_t i = 0; i + 1 < points.size(); i += 2) {
-    const PlanRequest q = request(grid.centre(points[i]), grid.centre(points[i + 1]), r);
+  const auto pairs = test::connected_pairs(field, astar, r, wanted, 42, 10.0);
+  ASSERT_EQ(static_cast<int>(pairs.size()), wanted);
+  for (const auto& [s, t] : pairs) {
+    const PlanRequest q = request(grid.centre(s), grid.centre(t), r);
     const PlanResult got = planner.plan(q);
     if (got.status != PlanStatus::kOk) {
       EXPECT_EQ(got.status, PlanStatus::kNoPath) << got.reason;

@@ -5,117 +5,25 @@
 #include <cmath>
 #include <cstdlib>
 #include <limits>
-#include <queue>
 
 #include "mavnav/core/error.hpp"
 #include "mavnav/map/generate.hpp"
-#include "mavnav/map/map_io.hpp"
 #include "mavnav/plan/grid_search.hpp"
-#include "mavnav/plan/scenario.hpp"
+#include "reference.hpp"
 #include "test_support.hpp"
 
 namespace mavnav::plan {
 namespace {
 
 using map::Index3;
-constexpr double kInf = std::numeric_limits<double>::infinity();
+using test::brute_dijkstra;
+using test::expect_grid_path;
+using test::expect_verified;
+using test::kInf;
+using test::traversable;
 
 bool sanitized() {
   return std::getenv("MAVNAV_SANITIZED") != nullptr;
-}
-
-bool traversable(const map::DistanceField& field, double r, const Index3& v) {
-  return field.grid().contains(v) && field.centre_clearance(v) > 0.0F &&
-         field.centre_clearance(v) >= r;
-}
-
-// The strict Moving AI rule, written out on coordinates: every voxel of the move's box is free.
-bool move_legal(const map::DistanceField& field, double r, const Index3& v, const Index3& d) {
-  for (int bz = std::min(0, d.z()); bz <= std::max(0, d.z()); ++bz) {
-    for (int by = std::min(0, d.y()); by <= std::max(0, d.y()); ++by) {
-      for (int bx = std::min(0, d.x()); bx <= std::max(0, d.x()); ++bx) {
-        if (!traversable(field, r, v + Index3(bx, by, bz))) return false;
-      }
-    }
-  }
-  return true;
-}
-
-// Independent reference: plain Dijkstra over explicit coordinates (no padding, stamps, heuristic
-// or pruning). Returns voxel units.
-double brute_dijkstra(const map::DistanceField& field, double r, const Index3& s, const Index3& t) {
-  const map::VoxelGrid& grid = field.grid();
-  std::vector<double> dist(static_cast<std::size_t>(grid.voxel_count()), kInf);
-  using Item = std::pair<double, std::int64_t>;
-  std::priority_queue<Item, std::vector<Item>, std::greater<>> open;
-  dist[grid.linear_index(s)] = 0.0;
-  open.emplace(0.0, grid.linear_index(s));
-  while (!open.empty()) {
-    const auto [d, i] = open.top();
-    open.pop();
-    if (d > dist[i]) continue;
-    const Index3 v = grid.index_from_linear(i);
-    if (v == t) return d;
-    for (int dz = -1; dz <= 1; ++dz) {
-      for (int dy = -1; dy <= 1; ++dy) {
-        for (int dx = -1; dx <= 1; ++dx) {
-          const Index3 step(dx, dy, dz);
-          if (step == Index3::Zero() || !move_legal(field, r, v, step)) continue;
-          const double nd = d + std::sqrt(double(dx * dx + dy * dy + dz * dz));
-          const std::int64_t j = grid.linear_index(v + step);
-          if (nd < dist[j]) {
-            dist[j] = nd;
-            open.emplace(nd, j);
-          }
-        }
-      }
-    }
-  }
-  return kInf;
-}
-
-// The waypoints (all voxel centres here) must be joined by straight runs of legal grid moves, and
-// the runs' move costs must add up to `expected_voxels`.
-void expect_grid_path(const map::DistanceField& field, double r, const PlanResult& result,
-                      double expected_voxels) {
-  const map::VoxelGrid& grid = field.grid();
-  double cost = 0.0;
-  for (std::size_t i = 1; i < result.waypoints.size(); ++i) {
-    const Index3 a = grid.index_of(result.waypoints[i - 1]);
-    const Index3 b = grid.index_of(result.waypoints[i]);
-    ASSERT_EQ(grid.centre(a), result.waypoints[i - 1]);
-    ASSERT_EQ(grid.centre(b), result.waypoints[i]);
-    const Index3 delta = b - a;
-    const int steps = delta.cwiseAbs().maxCoeff();
-    ASSERT_GT(steps, 0);
-    const Index3 unit = delta / steps;
-    ASSERT_EQ(unit * steps, delta) << "segment " << i << " is not along a grid move";
-    for (int k = 0; k < steps; ++k) {
-      ASSERT_TRUE(move_legal(field, r, a + unit * k, unit)) << "segment " << i << " step " << k;
-    }
-    cost += steps * std::sqrt(double(unit.squaredNorm()));
-  }
-  EXPECT_NEAR(cost, expected_voxels, 1e-9 * std::max(1.0, expected_voxels));
-}
-
-// Densely sampled clearance ≥ r everywhere on the path, exact endpoints.
-void expect_verified(const map::DistanceField& field, const PlanRequest& q, const PlanResult& r) {
-  ASSERT_EQ(r.status, PlanStatus::kOk) << r.reason;
-  ASSERT_GE(r.waypoints.size(), 2U);
-  EXPECT_EQ(r.waypoints.front(), q.start);
-  EXPECT_EQ(r.waypoints.back(), q.goal);
-  const double step = field.grid().resolution() / 8.0;
-  for (std::size_t i = 1; i < r.waypoints.size(); ++i) {
-    const Eigen::Vector3d a = r.waypoints[i - 1];
-    const Eigen::Vector3d b = r.waypoints[i];
-    const int samples = std::max(1, static_cast<int>((b - a).norm() / step));
-    for (int s = 0; s <= samples; ++s) {
-      const Eigen::Vector3d p = a + (b - a) * (double(s) / samples);
-      ASSERT_GE(field.clearance(p) + 1e-9, std::max(q.radius_m, 1e-12))
-          << "segment " << i << " at " << p.transpose();
-    }
-  }
-  EXPECT_GE(r.min_clearance_m + 1e-9, q.radius_m);
 }
 
 PlanRequest centre_query(const map::VoxelGrid& grid, const Index3& s, const Index3& t, double r) {
@@ -354,50 +262,6 @@ TEST(Jps, SameQuerySameAnswerAcrossReuse) {
     ok += first[i].status == PlanStatus::kOk ? 1 : 0;
   }
   EXPECT_GT(ok, 2);
-}
-
-// The Moving AI 3D benchmark: lengths equal the published optima (8 decimals in the file).
-void run_scenarios(const std::string& name, int every, int astar_every) {
-  const auto path = test::shared_data("movingai3d/" + name);
-  MAVNAV_REQUIRE_SHARED(path);
-  const ScenarioFile file = load_movingai_scenarios(path);
-  const map::LoadedMap loaded = map::load_map(file.map_path);
-  const map::DistanceField field(loaded.grid, map::UnknownPolicy::kOccupied);
-  JumpPointSearch planner(field);
-  GridSearch astar(field);
-  int ran = 0;
-  for (std::size_t i = 0; i < file.scenarios.size(); i += every) {
-    const Scenario& s = file.scenarios[i];
-    PlanRequest q;
-    q.start = s.start;
-    q.goal = s.goal;
-    q.radius_m = 0.0;
-    q.budget.time_ms = kInf;
-    const PlanResult r = planner.plan(q);
-    ASSERT_EQ(r.status, PlanStatus::kOk) << name << " #" << i << ": " << r.reason;
-    ASSERT_NEAR(r.length_m, s.optimal_length, 1e-8 + 1e-9 * s.optimal_length) << name << " #" << i;
-    if (astar_every > 0 && i % (every * astar_every) == 0) {
-      const PlanResult a = astar.plan(q);
-      ASSERT_NEAR(r.length_m, a.length_m, 1e-9 * a.length_m) << name << " #" << i;
-    }
-    ++ran;
-  }
-  ::testing::Test::RecordProperty("scenarios", ran);
-}
-
-TEST(JpsMovingAi3d, SimpleAllScenariosOptimal) {
-  run_scenarios("Simple.3dmap.3dscen", sanitized() ? 10 : 1, 50);
-}
-TEST(JpsMovingAi3d, ComplexSampleOptimal) {
-  run_scenarios("Complex.3dmap.3dscen", sanitized() ? 100 : 10, 20);
-}
-TEST(JpsMovingAi3d, DA1SampleOptimal) {
-  if (sanitized()) GTEST_SKIP() << "62 M-voxel map: run in the Release suite only";
-  run_scenarios("DA1.3dmap.3dscen", 100, 0);
-}
-TEST(JpsMovingAi3d, BC1SampleOptimal) {
-  if (sanitized()) GTEST_SKIP() << "67 M-voxel map: run in the Release suite only";
-  run_scenarios("BC1.3dmap.3dscen", 100, 0);
 }
 
 }  // namespace

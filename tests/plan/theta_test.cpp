@@ -10,6 +10,7 @@
 #include "mavnav/map/map_io.hpp"
 #include "mavnav/path/simplify.hpp"
 #include "mavnav/plan/scenario.hpp"
+#include "reference.hpp"
 #include "test_support.hpp"
 
 namespace mavnav::plan {
@@ -31,26 +32,12 @@ PlanRequest request(const Eigen::Vector3d& start, const Eigen::Vector3d& goal, d
 }
 
 // The independent checks every `theta` answer must pass: the library's verifier, dense samples of
-// the conservative clearance bound, exact endpoints, a reported clearance that is really there,
-// and a length no shorter than the straight line.
+// the conservative clearance bound with exact endpoints and a reported clearance that is really
+// there (reference.hpp), and a length that is the polyline's and no shorter than the straight line.
 void expect_verified(const map::DistanceField& field, const PlanRequest& q, const PlanResult& r) {
   ASSERT_EQ(r.status, PlanStatus::kOk) << r.reason;
-  ASSERT_GE(r.waypoints.size(), 2U);
-  EXPECT_EQ(r.waypoints.front(), q.start);
-  EXPECT_EQ(r.waypoints.back(), q.goal);
   EXPECT_EQ(path::verify(r.waypoints, q.start, q.goal, field, q.radius_m), "");
-  const double step = field.grid().resolution() / 4.0;
-  for (std::size_t i = 1; i < r.waypoints.size(); ++i) {
-    const Eigen::Vector3d a = r.waypoints[i - 1];
-    const Eigen::Vector3d b = r.waypoints[i];
-    const int samples = std::max(1, static_cast<int>((b - a).norm() / step));
-    for (int s = 0; s <= samples; ++s) {
-      const Eigen::Vector3d p = a + (b - a) * (double(s) / samples);
-      ASSERT_GE(field.clearance(p) + 1e-9, std::max(q.radius_m, 1e-12))
-          << "segment " << i << " at " << p.transpose();
-    }
-  }
-  EXPECT_GE(r.min_clearance_m + 1e-9, q.radius_m);
+  test::expect_verified(field, q, r, 4);
   EXPECT_NEAR(r.length_m, path_length(r.waypoints), 1e-9);
   EXPECT_GE(r.length_m + 1e-9, (q.goal - q.start).norm());
 }
@@ -174,28 +161,10 @@ TEST(Theta, PowerPlantRandomQueries) {
   LazyThetaStar planner(field);
   GridSearch astar(field);
   const double r = 0.5;
-  const Traversability& trav = astar.traversability(r);
-  map::SplitMix64 rng(2015);
   const int wanted = sanitized() ? 2 : 6;
   int done = 0;
-  // The first traversable voxel drawn fixes the component every later point must share.
-  std::int32_t component = 0;
-  std::vector<Index3> points;
-  for (int attempt = 0; attempt < 200000 && static_cast<int>(points.size()) < 2 * wanted;
-       ++attempt) {
-    const Index3 v(rng.integer(0, grid.size().x() - 1), rng.integer(0, grid.size().y() - 1),
-                   rng.integer(0, grid.size().z() - 1));
-    if (field.centre_clearance(v) < r) continue;
-    const std::int32_t c = trav.component[astar.padded_index(v)];
-    if (c == 0 || (component != 0 && c != component)) continue;
-    if (points.size() % 2 == 1 && (grid.centre(v) - grid.centre(points.back())).norm() < 10.0) {
-      continue;
-    }
-    component = c;
-    points.push_back(v);
-  }
-  for (std::size_t i = 0; i + 1 < points.size(); i += 2) {
-    const PlanRequest q = request(grid.centre(points[i]), grid.centre(points[i + 1]), r);
+  for (const auto& [s, t] : test::connected_pairs(field, astar, r, wanted, 2015, 10.0)) {
+    const PlanRequest q = request(grid.centre(s), grid.centre(t), r);
     const PlanResult expected = astar.plan(q);
     ASSERT_EQ(expected.status, PlanStatus::kOk) << expected.reason;
     const PlanResult got = planner.plan(q);

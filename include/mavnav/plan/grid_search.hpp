@@ -10,8 +10,15 @@
 #pragma once
 
 #include <chrono>
+#include <cstdlib>
+#include <cstring>
 #include <map>
+#include <memory>
 #include <optional>
+#include <string>
+#include <type_traits>
+
+#include "mavnav/core/error.hpp"
 
 #include "mavnav/plan/grid_moves.hpp"
 #include "mavnav/plan/planner.hpp"
@@ -21,12 +28,97 @@ namespace mavnav::plan {
 // Traversable voxels and their connected components for one radius (padded layout).
 struct Traversability {
   double radius_m = 0.0;
+  // 0/1 per padded voxel, followed by kLegalMovesTail zero bytes (for legal_moves()).
   std::vector<std::uint8_t> traversable;
-  std::vector<std::int32_t> component;  // 0 = not traversable
+  std::vector<std::int32_t> component;  // 0 = not traversable; one per padded voxel
+};
+
+// Per-voxel search state, zero-initialised by calloc: the pages of a large map that a search never
+// reaches are never touched (a 67 M-voxel map's 1 GB of records costs only what the searches use),
+// and all-zero is a valid state (stamp 0 = not seen by any query). T must be trivially copyable.
+template <typename T>
+class ZeroedBuffer {
+  static_assert(std::is_trivially_copyable_v<T>, "calloc'ed records must be trivially copyable");
+
+ public:
+  [[nodiscard]] std::size_t size() const { return size_; }
+  // Reallocates to n zeroed records; throws mavnav::Error(kResourceLimit) when memory runs out.
+  void reset(std::size_t n) {
+    data_.reset();
+    size_ = 0;
+    void* p = std::calloc(n, sizeof(T));
+    if (p == nullptr) {
+      throw Error(ErrorKind::kResourceLimit, "grid search: cannot allocate " +
+                                                 std::to_string(n * sizeof(T) >> 20) +
+                                                 " MB of search state");
+    }
+    data_.reset(static_cast<T*>(p));
+    size_ = n;
+  }
+  void zero() { std::memset(static_cast<void*>(data_.get()), 0, size_ * sizeof(T)); }
+  T& operator[](std::int64_t i) { return data_[i]; }
+  const T& operator[](std::int64_t i) const { return data_[i]; }
+
+ private:
+  struct Free {
+    void operator()(T* p) const { std::free(p); }
+  };
+  std::unique_ptr<T[], Free> data_;
+  std::size_t size_ = 0;
+};
+
+// The open list of the grid planners: a 4-ary min-heap (half the depth of a binary heap, and a
+// node's four children share a cache line or two). `Before(a, b)` is true when a pops first (a
+// strict weak order). The heap is deterministic, so the same pushes and pops give the same
+// sequence; with a strict total order (jps, theta) that sequence depends on the entries alone.
+template <typename Entry, typename Before>
+class FourAryHeap {
+ public:
+  void clear() { items_.clear(); }
+  [[nodiscard]] bool empty() const { return items_.empty(); }
+  [[nodiscard]] std::size_t size() const { return items_.size(); }
+  void push(const Entry& entry) {
+    std::size_t i = items_.size();
+    items_.push_back(entry);
+    while (i > 0) {
+      const std::size_t up = (i - 1) / 4;
+      if (!Before{}(entry, items_[up])) break;
+      items_[i] = items_[up];
+      i = up;
+    }
+    items_[i] = entry;
+  }
+  Entry pop() {
+    const Entry top = items_.front();
+    const Entry last = items_.back();
+    items_.pop_back();
+    const std::size_t n = items_.size();
+    if (n == 0) return top;
+    std::size_t i = 0;
+    for (;;) {
+      const std::size_t first = 4 * i + 1;
+      if (first >= n) break;
+      std::size_t best = first;
+      const std::size_t end = std::min(first + 4, n);
+      for (std::size_t c = first + 1; c < end; ++c) {
+        if (Before{}(items_[c], items_[best])) best = c;
+      }
+      if (!Before{}(items_[best], last)) break;
+      items_[i] = items_[best];
+      i = best;
+    }
+    items_[i] = last;
+    return top;
+  }
+
+ private:
+  std::vector<Entry> items_;
 };
 
 class GridSearch : public Planner {
  public:
+  // `field` must outlive the planner. Throws mavnav::Error(kResourceLimit) for a grid of 2³² or
+  // more voxels (with the padding).
   explicit GridSearch(const map::DistanceField& field);
   [[nodiscard]] std::string name() const override { return "astar"; }
   PlanResult plan(const PlanRequest& request) override;
@@ -58,10 +150,26 @@ class GridSearch : public Planner {
   [[nodiscard]] const map::DistanceField& field() const { return field_; }
 
  private:
+  // 16 bytes, so a node's four children in the heap span one cache line. The search reads g from
+  // the node record: with a consistent heuristic a voxel's first entry to pop carries its best g
+  // (a better g means a smaller f), so later entries of a closed voxel are simply skipped, and g
+  // is kept here only, rounded, to order equal-f entries deeper first.
   struct HeapEntry {
     double f;
+    float g;
+    std::uint32_t node;
+  };
+  struct PopsFirst {
+    bool operator()(const HeapEntry& a, const HeapEntry& b) const {
+      return a.f < b.f || (a.f == b.f && a.g > b.g);
+    }
+  };
+  // Everything the search reads or writes about a voxel, in one 16-byte record: one cache line
+  // touched per neighbour instead of three arrays.
+  struct NodeRecord {
     double g;
-    std::int64_t node;
+    std::uint32_t stamp;  // 2·query: seen this query; 2·query + 1: closed
+    std::uint8_t parent;  // move index 0..25 into the node
   };
   const map::DistanceField& field_;
   map::Index3 padded_size_;
@@ -69,11 +177,10 @@ class GridSearch : public Planner {
   std::int64_t stride_z_;
   std::map<double, std::unique_ptr<Traversability>> by_radius_;
   // Search workspace, reused across queries.
-  std::vector<double> g_;
-  std::vector<std::uint8_t> parent_;  // move index 0..25 into the node
-  std::vector<std::uint32_t> stamp_;  // 2·query: seen this query; 2·query + 1: closed
+  ZeroedBuffer<NodeRecord> nodes_;
   std::uint32_t query_ = 0;
-  std::vector<HeapEntry> heap_;
+  FourAryHeap<HeapEntry, PopsFirst> heap_;
+  std::vector<HeapEntry> same_f_;  // entries with the f of the node being expanded (LIFO)
   GridMoves moves_;
 };
 

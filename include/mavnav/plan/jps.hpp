@@ -86,10 +86,10 @@ class JumpPointSearch : public Planner {
   std::int64_t goal_node_ = 0;
 
   // Search workspace, reused across queries (stamped, never cleared per query).
-  std::vector<double> g_;
-  std::vector<std::uint32_t> parent_;   // arrival move (5 bits) << 27 | steps along it
-  std::vector<std::uint32_t> arrived_;  // directions already scheduled at the best g
-  std::vector<std::uint32_t> stamp_;
+  ZeroedBuffer<double> g_;
+  ZeroedBuffer<std::uint32_t> parent_;   // arrival move (5 bits) << 27 | steps along it
+  ZeroedBuffer<std::uint32_t> arrived_;  // directions already scheduled at the best g
+  ZeroedBuffer<std::uint32_t> stamp_;
   std::uint32_t query_ = 0;
   std::vector<HeapEntry> heap_;
   std::vector<std::int64_t> chain_;

@@ -54,8 +54,22 @@ class LazyThetaStar : public Planner {
     double g;
     std::int64_t node;
   };
+  // Min f; among equal f the deeper node (larger g) first; then the lower index.
+  struct PopsFirst {
+    bool operator()(const HeapEntry& a, const HeapEntry& b) const {
+      if (a.f != b.f) return a.f < b.f;
+      if (a.g != b.g) return a.g > b.g;
+      return a.node < b.node;
+    }
+  };
+  // The search state of one voxel in one record (one cache line per neighbour visited).
+  struct NodeRecord {
+    double g;
+    std::int64_t parent;
+    std::uint32_t stamp;    // 2·query: seen; 2·query + 1: closed
+    std::uint8_t verified;  // parent link already proven clear
+  };
   [[nodiscard]] Eigen::Vector3d centre(std::int64_t node) const;
-  [[nodiscard]] double distance(std::int64_t a, std::int64_t b) const;  // voxels
 
   GridSearch grid_search_;
   ThetaHeuristic heuristic_;
@@ -64,12 +78,9 @@ class LazyThetaStar : public Planner {
   GridMoves moves_;
 
   // Search workspace, reused across queries (stamped, never cleared per query).
-  std::vector<double> g_;
-  std::vector<std::int64_t> parent_;
-  std::vector<std::uint8_t> verified_;  // parent link already proven clear
-  std::vector<std::uint32_t> stamp_;    // 2·query: seen; 2·query + 1: closed
+  ZeroedBuffer<NodeRecord> nodes_;
   std::uint32_t query_ = 0;
-  std::vector<HeapEntry> heap_;
+  FourAryHeap<HeapEntry, PopsFirst> heap_;
   std::int64_t sight_checks_ = 0;
 };
 
