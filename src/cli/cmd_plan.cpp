@@ -67,6 +67,8 @@ Runner add_plan_command(CLI::App& app) {
     double prefer_extra = 0.3;
     std::string view;
     double push_away = 0.0;
+    std::uint64_t seed = 1;
+    std::vector<std::string> params;
     double push_lengthen = path::PushAwayOptions{}.max_lengthening;
   };
   auto args = std::make_shared<Args>();
@@ -103,6 +105,10 @@ Runner add_plan_command(CLI::App& app) {
          "--prefer-extra", args->prefer_extra,
          "With --trajectory: first plan with this much more clearance (m), else at --radius")
       ->capture_default_str();
+  cmd->add_option("--seed", args->seed, "Seed of the sampling planners (ompl-*)")
+      ->capture_default_str();
+  cmd->add_option("--param", args->params,
+                  "Planner parameter NAME=VALUE (repeatable; e.g. range_m=2 for ompl-rrtstar)");
   cmd->add_option(
       "--push-away", args->push_away,
       "After simplifying, move waypoints toward this preferred clearance (m, > radius)");
@@ -145,7 +151,23 @@ Runner add_plan_command(CLI::App& app) {
         args->vehicle.empty() ? VehicleParams{} : load_vehicle(args->vehicle);
     const map::LoadedMap loaded = map::load_map(args->map.path, args->map.options());
     const map::DistanceField field(loaded.grid, policy);
-    auto planner = plan::make_planner(args->planner, field);
+    plan::PlannerParams params;
+    for (const std::string& item : args->params) {
+      const std::size_t eq = item.find('=');
+      std::size_t used = 0;
+      double value = 0.0;
+      try {
+        if (eq != std::string::npos) value = std::stod(item.substr(eq + 1), &used);
+      } catch (const std::exception&) {
+        used = 0;
+      }
+      if (eq == std::string::npos || eq == 0 || used == 0 || used != item.size() - eq - 1 ||
+          !std::isfinite(value)) {
+        throw UsageError("--param: expected NAME=NUMBER, got '" + item + "'");
+      }
+      params[item.substr(0, eq)] = value;
+    }
+    auto planner = plan::make_planner(args->planner, field, params);
     if (!planner)
       throw UsageError("--planner: unknown planner '" + args->planner + "' (" + names + ")");
     plan::PlanRequest request;
@@ -156,6 +178,7 @@ Runner add_plan_command(CLI::App& app) {
     request.budget.time_ms = args->budget_ms;
     request.budget.max_expansions = args->max_expansions;
     request.snap_distance_m = args->snap;
+    request.seed = args->seed;
     // With a trajectory to fit, prefer a path with room for its rounded corners.
     double planned_radius = args->radius;
     plan::PlanResult result =

@@ -73,6 +73,28 @@ TEST(Cli, PlanWithTrajectoryWritesSetpoints) {
       2);
 }
 
+TEST(Cli, PlanSeedsAndParametrisesTheSamplers) {
+#ifndef MAVNAV_HAVE_OMPL
+  GTEST_SKIP() << "built without OMPL (MAVNAV_WITH_OMPL=OFF)";
+#endif
+  const std::string query = "plan " + kMap +
+                            " --start 0,0,1 --goal -14,-8,5 --planner ompl-rrtconnect "
+                            "--max-expansions 3000 --budget-ms 100000 --json --param range_m=1.5";
+  const auto a = test::run_cli(query + " --seed 7");
+  const auto b = test::run_cli(query + " --seed 7");
+  ASSERT_EQ(a.exit_code, 0) << a.out;
+  const auto ja = nlohmann::json::parse(a.out);
+  const auto jb = nlohmann::json::parse(b.out);
+  EXPECT_EQ(ja["waypoints"], jb["waypoints"]);  // same seed, same sample budget: same path
+  EXPECT_GE(ja["min_clearance_m"].get<double>(), 0.5 - 1e-9);
+  const auto unknown = test::run_cli(query + " --param bogus=1", true);
+  EXPECT_EQ(unknown.exit_code, 2);
+  EXPECT_NE(unknown.out.find("bogus"), std::string::npos) << unknown.out;
+  const auto malformed = test::run_cli(query + " --param range_m", true);
+  EXPECT_EQ(malformed.exit_code, 2);
+  EXPECT_NE(malformed.out.find("NAME=NUMBER"), std::string::npos) << malformed.out;
+}
+
 TEST(Cli, GenIsDeterministic) {
   const auto a = test::temp_path("gen_a.bt");
   const auto b = test::temp_path("gen_b.bt");
