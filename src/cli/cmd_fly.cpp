@@ -1,124 +1,341 @@
-// `mavnav fly --task t4.1|t4.2|t4.3`: fly a EuRoC Task 4 mission in the built-in simulator, with
-// on-board planning, and score it by the contest's rules.
+// `mavnav fly`: fly a EuRoC Task 4 mission or one's own mission file in the built-in simulator,
+// with on-board planning, and score it by the contest's rules; `--compare` flies pipelines side by
+// side over tasks and seeds.
 #include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <sstream>
 
 #include "common.hpp"
-#include "mavnav/pipeline/pipelines.hpp"
+#include "mavnav/core/error.hpp"
+#include "mavnav/pipeline/flight.hpp"
 #include "mavnav/sim/mission.hpp"
 #include "mavnav/sim/scoring.hpp"
 
 namespace mavnav::cli {
+namespace {
+
+struct FlyArgs {
+  std::string map;
+  std::string map_option;  // --map, the older spelling of MAP
+  std::string task = "t4.3";
+  std::string mission;
+  std::string pipeline = "mavnav";
+  std::uint64_t seed = 1;
+  double wind = 0.0;
+  bool json = false;
+  std::string log;
+  pipeline::FlightOptions flight;
+  bool compare = false;
+  bool no_emergency_stop = false;
+  bool with_emergency_stop = false;
+  std::vector<std::string> tasks{"t4.1", "t4.2", "t4.3"};
+  std::vector<std::string> pipelines{"mavnav", "classic"};
+  std::string seeds = "1-20";
+  int threads = 1;
+};
+
+// "1-20", "3", "1,4,9" or a mix ("1-3,7").
+std::vector<std::uint64_t> parse_seeds(const std::string& text) {
+  std::vector<std::uint64_t> seeds;
+  std::stringstream stream(text);
+  std::string item;
+  const auto number = [&](const std::string& s) -> std::uint64_t {
+    if (s.empty() || s.find_first_not_of("0123456789") != std::string::npos || s.size() > 18) {
+      throw UsageError("--seeds: '" + text + "' is not a list of seeds like 1-20 or 1,4,9");
+    }
+    return std::stoull(s);
+  };
+  while (std::getline(stream, item, ',')) {
+    const auto dash = item.find('-');
+    if (dash == std::string::npos) {
+      seeds.push_back(number(item));
+      continue;
+    }
+    const std::uint64_t lo = number(item.substr(0, dash));
+    const std::uint64_t hi = number(item.substr(dash + 1));
+    if (hi < lo || hi - lo >= 10000) throw UsageError("--seeds: bad range '" + item + "'");
+    for (std::uint64_t s = lo; s <= hi; ++s) seeds.push_back(s);
+  }
+  if (seeds.empty() || seeds.size() > 10000) {
+    throw UsageError("--seeds: expected 1 to 10000 seeds, got '" + text + "'");
+  }
+  return seeds;
+}
+
+nlohmann::json row_json(const pipeline::ComparisonRow& r) {
+  return {{"task", r.task},
+          {"pipeline", r.pipeline},
+          {"flights", r.flights},
+          {"mean_points", r.mean_points},
+          {"min_points", r.min_points},
+          {"settled_waypoints", r.settled},
+          {"waypoints", r.waypoints},
+          {"mean_total_settling_time_s", r.mean_total_settling_s},
+          {"position_rms_m", r.position_rms_m},
+          {"mean_energy_j", r.mean_energy_j},
+          {"mean_transit_energy_j", r.mean_transit_energy_j},
+          {"collisions", r.collisions},
+          {"flights_collided", r.flights_collided},
+          {"mean_planning_time_s", r.mean_planning_s},
+          {"real_time_factor", r.real_time_factor}};
+}
+
+nlohmann::json flight_json(const pipeline::FlightSummary& f) {
+  return {{"task", f.task},
+          {"pipeline", f.pipeline},
+          {"seed", f.seed},
+          {"points", f.points},
+          {"settled_waypoints", f.settled},
+          {"waypoints", f.waypoints},
+          {"total_settling_time_s", f.total_settling_s},
+          {"position_rms_m", f.position_rms_m},
+          {"energy_j", f.energy_j},
+          {"transit_energy_j", f.transit_energy_j},
+          {"collisions", f.collisions},
+          {"min_clearance_m", finite_or_null(f.min_clearance_m)},
+          {"planning_time_s", f.planning_s},
+          {"wall_s", f.wall_s},
+          {"real_time_factor", f.real_time_factor}};
+}
+
+double ratio(double a, double b) {
+  return b != 0.0 ? a / b : std::numeric_limits<double>::quiet_NaN();
+}
+
+// The mission named by --mission (with MAP or --map replacing its map), else by --task.
+sim::Mission chosen_mission(const FlyArgs& args, const CLI::App& cmd, std::string* source) {
+  sim::Mission mission;
+  *source = args.task;
+  if (!args.mission.empty()) {
+    if (cmd.count("--task") > 0) throw UsageError("--task and --mission exclude each other");
+    mission = sim::load_mission(args.mission);
+    *source = args.mission;
+  } else {
+    mission = sim::make_task(args.task);
+  }
+  if (!args.map.empty() && !args.map_option.empty()) {
+    throw UsageError("give the map either as MAP or with --map, not both");
+  }
+  const std::string map = args.map.empty() ? args.map_option : args.map;
+  if (!map.empty()) mission.map_path = std::filesystem::absolute(map);
+  return mission;
+}
+
+int run_compare(const FlyArgs& args, const CLI::App& cmd) {
+  pipeline::ComparisonOptions options;
+  options.tasks = args.tasks;
+  std::string source;
+  if (!args.mission.empty()) {
+    if (cmd.count("--tasks") > 0) throw UsageError("--tasks and --mission exclude each other");
+    options.missions.push_back(chosen_mission(args, cmd, &source));
+    options.tasks = {options.missions.back().name};
+  }
+  options.pipelines = args.pipelines;
+  options.seeds = parse_seeds(args.seeds);
+  if (args.threads < 1 || args.threads > 256) throw UsageError("-j: expected 1 to 256 threads");
+  options.threads = args.threads;
+  options.flight = args.flight;
+  options.data_root = MAVNAV_DATA_ROOT;
+  if (options.missions.empty()) {
+    for (const auto& t : options.tasks) (void)sim::make_task(t);  // unknown names → exit 2 early
+  }
+  const auto started = std::chrono::steady_clock::now();
+  const pipeline::Comparison c = pipeline::compare(options);
+  const double wall_s = milliseconds_since(started) / 1e3;
+
+  // Ratios of the first pipeline to the second, per task (mavnav/classic by default).
+  struct Ratio {
+    std::string task;
+    double energy, transit_energy, settling, points;
+  };
+  std::vector<Ratio> ratios;
+  if (options.pipelines.size() >= 2) {
+    for (std::size_t t = 0; t < options.tasks.size(); ++t) {
+      const auto& a = c.rows[t * options.pipelines.size()];
+      const auto& b = c.rows[t * options.pipelines.size() + 1];
+      ratios.push_back({a.task, ratio(a.mean_energy_j, b.mean_energy_j),
+                        ratio(a.mean_transit_energy_j, b.mean_transit_energy_j),
+                        ratio(a.mean_total_settling_s, b.mean_total_settling_s),
+                        ratio(a.mean_points, b.mean_points)});
+    }
+  }
+  if (args.json) {
+    nlohmann::json out;
+    out["seeds"] = options.seeds;
+    out["threads"] = options.threads;
+    out["wall_s"] = wall_s;
+    nlohmann::json rows = nlohmann::json::array();
+    for (const auto& r : c.rows) rows.push_back(row_json(r));
+    out["rows"] = rows;
+    nlohmann::json flights = nlohmann::json::array();
+    for (const auto& f : c.flights) flights.push_back(flight_json(f));
+    out["flights"] = flights;
+    nlohmann::json rj = nlohmann::json::array();
+    for (const auto& r : ratios) {
+      rj.push_back({{"task", r.task},
+                    {"of", options.pipelines[0] + "/" + options.pipelines[1]},
+                    {"energy", finite_or_null(r.energy)},
+                    {"transit_energy", finite_or_null(r.transit_energy)},
+                    {"total_settling_time", finite_or_null(r.settling)},
+                    {"points", finite_or_null(r.points)}});
+    }
+    out["ratios"] = rj;
+    print_json(out);
+    return kOk;
+  }
+  std::cout << std::fixed << std::setprecision(2) << options.seeds.size() << " seeds, "
+            << options.threads << " thread(s), " << wall_s << " s wall\n\n"
+            << "| task | pipeline | points mean (min) | settled | Σ settling s | pos RMS m | "
+               "energy kJ | transit kJ | collisions (flights) | planning s | RTF |\n"
+            << "|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& r : c.rows) {
+    std::cout << "| " << r.task << " | " << r.pipeline << " | " << std::setprecision(2)
+              << r.mean_points << " (" << r.min_points << ") | " << r.settled << "/" << r.waypoints
+              << " | " << r.mean_total_settling_s << " | " << std::setprecision(3)
+              << r.position_rms_m << " | " << std::setprecision(1) << r.mean_energy_j / 1e3 << " | "
+              << std::setprecision(2) << r.mean_transit_energy_j / 1e3 << " | " << r.collisions
+              << " (" << r.flights_collided << ") | " << std::setprecision(2) << r.mean_planning_s
+              << " | " << std::setprecision(0) << r.real_time_factor << " |\n";
+  }
+  if (!ratios.empty()) {
+    std::cout << "\n| task | " << options.pipelines[0] << "/" << options.pipelines[1]
+              << ": energy | transit energy | Σ settling | points |\n|---|---|---|---|---|\n"
+              << std::setprecision(2);
+    for (const auto& r : ratios) {
+      std::cout << "| " << r.task << " | " << r.energy << " | " << r.transit_energy << " | "
+                << r.settling << " | " << r.points << " |\n";
+    }
+  }
+  return kOk;
+}
+
+int run_single(const FlyArgs& args, const CLI::App& cmd) {
+  std::string source;
+  sim::Mission mission = chosen_mission(args, cmd, &source);
+  if (cmd.count("--wind") > 0) {
+    if (!std::isfinite(args.wind)) throw UsageError("--wind: must be a finite number");
+    mission.wind.mean_m_s = Eigen::Vector3d(args.wind, 0.0, 0.0);
+    mission.wind.gust_sigma_m_s = std::abs(args.wind) / 5.0;
+  }
+  const pipeline::MissionWorld world(mission, MAVNAV_DATA_ROOT);
+  if (world.has_map()) sim::check_mission_inside(mission, world.grid(), source);
+  pipeline::FlightOptions options = args.flight;
+  options.pipeline = args.pipeline;
+  options.seed = args.seed;
+  const pipeline::Flight flight = pipeline::fly(mission, world, options);
+  const sim::MissionResult& result = flight.result;
+  if (!args.log.empty()) {
+    std::ofstream log(args.log);
+    if (!log) throw UsageError("--log: cannot write " + args.log);
+    sim::write_log_csv(log, result.log);
+  }
+  nlohmann::json out = nlohmann::json::parse(result.to_json());
+  out["pipeline"] = args.pipeline;
+  out["potential_field"] = options.potential_field;
+  out["emergency_stop"] = pipeline::flight_config(options, world).safeguard.emergency_stop;
+  out["wall_s"] = flight.wall_s;
+  out["real_time_factor"] = flight.real_time_factor;
+  if (args.json) {
+    print_json(out);
+  } else {
+    const sim::TaskScore& s = result.score;
+    std::cout << std::fixed << std::setprecision(3) << "mission " << result.task << ", pipeline "
+              << args.pipeline << ", seed " << args.seed << "\n"
+              << " wp  position                      settled  settle_s  pos_rms_m  rate_rms\n";
+    for (std::size_t i = 0; i < s.waypoints.size(); ++i) {
+      const auto& w = s.waypoints[i];
+      std::cout << std::setw(3) << i + 1 << "  (" << std::setw(7) << w.position.x() << ","
+                << std::setw(7) << w.position.y() << "," << std::setw(7) << w.position.z() << ")  "
+                << (w.settled ? "yes    " : "NO     ") << std::setw(8) << w.settling_time_s << "  "
+                << std::setw(9) << w.position_rms_m << "  " << std::setw(8)
+                << w.angular_rate_rms_rad_s << (w.in_average ? "" : "  (not averaged)") << "\n";
+    }
+    std::cout << "points: settling " << s.settling_points << " + accuracy " << s.accuracy_points
+              << " + angular rate " << s.angular_rate_points << " = " << s.total_points
+              << (result.collided ? "  (COLLISION: 0 points)" : "") << "\n"
+              << "energy " << result.energy_j << " J (transit "
+              << out["transit_energy_j"].get<double>() << " J), min clearance "
+              << result.min_clearance_m << " m, collisions " << result.collisions.size()
+              << ", planning " << result.planning_time_s << " s, real-time factor "
+              << flight.real_time_factor << "\n";
+  }
+  return result.collided ? int{kNoResult} : int{kOk};
+}
+
+}  // namespace
 
 Runner add_fly_command(CLI::App& app) {
-  auto* cmd = app.add_subcommand("fly", "Fly a EuRoC Task 4 mission in simulation and score it");
-  struct Args {
-    std::string task = "t4.3";
-    std::string map;
-    std::string pipeline = "mavnav";
-    std::uint64_t seed = 1;
-    double wind = 0.0;
-    bool json = false;
-    std::string log;
-    double radius = 0.6;
-    double vmax = 6.0;  // a 22 m leg must settle within the 10 s cap
-    double amax = 5.0;
-  };
-  auto args = std::make_shared<Args>();
+  auto* cmd = app.add_subcommand(
+      "fly", "Fly a EuRoC Task 4 mission or a mission file in simulation and score it");
+  auto args = std::make_shared<FlyArgs>();
+  cmd->add_option("MAP", args->map, "World map (default: the task's or the mission file's)");
+  cmd->add_option("--map", args->map_option, "Same as MAP");
   cmd->add_option("--task", args->task, "t4.1 | t4.2 | t4.3")->capture_default_str();
-  cmd->add_option("--map", args->map, "World map for t4.3 (default: the bundled power plant)");
+  cmd->add_option("--mission", args->mission, "Own mission (YAML, see docs/sim.md)");
   cmd->add_option("--pipeline", args->pipeline,
-                  "mavnav (A* + shortcut + min-snap) | straight (obstacle-blind lines)")
+                  "mavnav (A* + shortcut + min-snap) | classic (the report's planner, waypoint "
+                  "by waypoint) | straight (obstacle-blind lines)")
       ->capture_default_str();
   cmd->add_option("--seed", args->seed, "Seed of sensor noise and gusts")->capture_default_str();
   cmd->add_option("--wind", args->wind, "Mean wind along +x (m/s), gusts of a fifth of it")
       ->capture_default_str();
-  cmd->add_option("--radius", args->radius, "Planning safety radius (m)")->capture_default_str();
-  cmd->add_option("--vmax", args->vmax, "Trajectory speed limit (m/s)")->capture_default_str();
-  cmd->add_option("--amax", args->amax, "Trajectory acceleration limit (m/s²)")
+  cmd->add_option("--radius", args->flight.radius_m, "mavnav: planning safety radius (m)")
       ->capture_default_str();
+  cmd->add_option("--vmax", args->flight.max_speed_m_s, "mavnav: trajectory speed limit (m/s)")
+      ->capture_default_str();
+  cmd->add_option("--amax", args->flight.max_acceleration_m_s2,
+                  "mavnav: trajectory acceleration limit (m/s²)")
+      ->capture_default_str();
+  cmd->add_option("--accel-lead", args->flight.acceleration_lead_s,
+                  "mavnav: feed the trajectory's acceleration this far ahead (s)")
+      ->capture_default_str();
+  cmd->add_flag("--no-emergency-stop", args->no_emergency_stop,
+                "Fly every pipeline without the emergency stop");
+  cmd->add_flag("--emergency-stop", args->with_emergency_stop,
+                "Fly every pipeline with the emergency stop (default: all but classic)");
+  cmd->add_flag("--potential-field", args->flight.potential_field,
+                "Add the repulsive potential field to the controller (report, appendix C.2)");
   cmd->add_flag("--json", args->json, "One JSON document on stdout");
   cmd->add_option("--log", args->log, "Write the 100 Hz flight log (CSV)");
-  return [args] {
-    sim::Mission mission = sim::make_task(args->task);
-    if (!std::isfinite(args->wind)) throw UsageError("--wind: must be a finite number");
-    mission.wind.mean_m_s = Eigen::Vector3d(args->wind, 0.0, 0.0);
-    mission.wind.gust_sigma_m_s = std::abs(args->wind) / 5.0;
-    if (!args->map.empty()) mission.map_path = std::filesystem::absolute(args->map);
-    sim::MissionConfig config;
-    config.seed = args->seed;
-    config.data_root = MAVNAV_DATA_ROOT;
-    // The emergency stop must trigger only below the planning radius: it guards against tracking
-    // errors, not against the plan itself (0.33 m body + 0.1 m, looking 0.2 s ahead).
-    config.safeguard.margin_m = 0.1;
-    config.safeguard.horizon_s = 0.2;
-    // The physical world: the map with unknown space free (the truth the judge uses), and a
-    // planning field that treats unknown space as occupied.
-    std::optional<map::LoadedMap> world;
-    map::VoxelGrid empty;
-    std::unique_ptr<map::DistanceField> truth;
-    std::unique_ptr<map::DistanceField> planning;
-    if (!mission.map_path.empty()) {
-      const auto path =
-          mission.map_path.is_absolute() ? mission.map_path : config.data_root / mission.map_path;
-      world = map::load_map(path);
-      truth = std::make_unique<map::DistanceField>(world->grid, map::UnknownPolicy::kFree);
-      planning = std::make_unique<map::DistanceField>(world->grid, map::UnknownPolicy::kOccupied);
-      config.field = truth.get();
-    } else {
-      empty = pipeline::empty_world(mission);
-      planning = std::make_unique<map::DistanceField>(empty, map::UnknownPolicy::kFree);
+  cmd->add_flag("--compare", args->compare,
+                "Fly --pipelines on --tasks over --seeds and print a side-by-side table");
+  cmd->add_option("--tasks", args->tasks, "--compare: tasks")
+      ->delimiter(',')
+      ->capture_default_str();
+  cmd->add_option("--pipelines", args->pipelines, "--compare: pipelines (ratios: first/second)")
+      ->delimiter(',')
+      ->capture_default_str();
+  cmd->add_option("--seeds", args->seeds, "--compare: seeds, e.g. 1-20 or 1,4,9")
+      ->capture_default_str();
+  cmd->add_option("-j,--threads", args->threads, "--compare: flights in parallel")
+      ->capture_default_str();
+  return [args, cmd] {
+    if (args->no_emergency_stop && args->with_emergency_stop) {
+      throw UsageError("--emergency-stop and --no-emergency-stop exclude each other");
     }
-    std::unique_ptr<sim::LegPlanner> planner;
-    if (args->pipeline == "mavnav") {
-      pipeline::PipelineOptions options;
-      options.radius_m = args->radius;
-      options.max_speed_m_s = args->vmax;
-      options.max_acceleration_m_s2 = args->amax;
-      planner = std::make_unique<pipeline::MavnavPipeline>(*planning, options);
-    } else if (args->pipeline == "straight") {
-      planner = std::make_unique<sim::StraightLinePlanner>();
-    } else {
-      throw UsageError("--pipeline: expected mavnav or straight, got '" + args->pipeline + "'");
+    if (args->no_emergency_stop) args->flight.emergency_stop = false;
+    if (args->with_emergency_stop) args->flight.emergency_stop = true;
+    if (!std::isfinite(args->flight.acceleration_lead_s) || args->flight.acceleration_lead_s < 0 ||
+        args->flight.acceleration_lead_s > 1.0) {
+      throw UsageError("--accel-lead: expected 0 to 1 s");
     }
-    const auto started = std::chrono::steady_clock::now();
-    const sim::MissionResult result = sim::run_mission(mission, config, *planner);
-    const double wall_s = milliseconds_since(started) / 1e3;
-    if (!args->log.empty()) {
-      std::ofstream log(args->log);
-      if (!log) throw UsageError("--log: cannot write " + args->log);
-      sim::write_log_csv(log, result.log);
-    }
-    nlohmann::json out = nlohmann::json::parse(result.to_json());
-    out["pipeline"] = args->pipeline;
-    out["wall_s"] = wall_s;
-    out["real_time_factor"] = wall_s > 0 ? result.simulated_s / wall_s : 0.0;
-    if (args->json) {
-      print_json(out);
-    } else {
-      const sim::TaskScore& s = result.score;
-      std::cout << std::fixed << std::setprecision(3) << "task " << args->task << ", pipeline "
-                << args->pipeline << ", seed " << args->seed << "\n"
-                << " wp  position                      settled  settle_s  pos_rms_m  rate_rms\n";
-      for (std::size_t i = 0; i < s.waypoints.size(); ++i) {
-        const auto& w = s.waypoints[i];
-        std::cout << std::setw(3) << i + 1 << "  (" << std::setw(7) << w.position.x() << ","
-                  << std::setw(7) << w.position.y() << "," << std::setw(7) << w.position.z()
-                  << ")  " << (w.settled ? "yes    " : "NO     ") << std::setw(8)
-                  << w.settling_time_s << "  " << std::setw(9) << w.position_rms_m << "  "
-                  << std::setw(8) << w.angular_rate_rms_rad_s
-                  << (w.in_average ? "" : "  (not averaged)") << "\n";
+    for (const double v :
+         {args->flight.radius_m, args->flight.max_speed_m_s, args->flight.max_acceleration_m_s2}) {
+      if (!std::isfinite(v) || v <= 0.0) {
+        throw UsageError("--radius, --vmax, --amax: must be positive finite numbers");
       }
-      std::cout << "points: settling " << s.settling_points << " + accuracy " << s.accuracy_points
-                << " + angular rate " << s.angular_rate_points << " = " << s.total_points
-                << (result.collided ? "  (COLLISION: 0 points)" : "") << "\n"
-                << "energy " << result.energy_j << " J, min clearance " << result.min_clearance_m
-                << " m, collisions " << result.collisions.size() << ", planning "
-                << result.planning_time_s << " s, real-time factor "
-                << out["real_time_factor"].get<double>() << "\n";
     }
-    return result.collided ? int{kNoResult} : int{kOk};
+    if (args->compare) {
+      for (const char* single : {"--log", "--task", "--seed", "--wind"}) {
+        if (cmd->count(single) > 0) {
+          throw UsageError(std::string("--compare: ") + single +
+                           " does not apply (use --tasks or --mission, --seeds)");
+        }
+      }
+      return run_compare(*args, *cmd);
+    }
+    return run_single(*args, *cmd);
   };
 }
 

@@ -24,6 +24,7 @@ std::optional<sim::Leg> MavnavPipeline::plan_leg(const Eigen::Vector3d& from_est
   request.unknown = field_.policy();
   request.snap_distance_m = options_.snap_m;
   request.budget.time_ms = options_.plan_budget_ms;
+  request.budget.max_expansions = options_.max_expansions;
   const plan::PlanResult planned = plan_with_preferred_clearance(
       *planner_, field_, request, options_.preferred_extra_clearance_m);
   if (planned.status != plan::PlanStatus::kOk) {
@@ -42,12 +43,15 @@ std::optional<sim::Leg> MavnavPipeline::plan_leg(const Eigen::Vector3d& from_est
     auto trajectory = std::make_shared<const traj::Trajectory>(std::move(fitted.trajectory));
     leg.mode = sim::Leg::Mode::kTrajectory;
     leg.duration_s = trajectory->duration();
-    leg.reference = [trajectory](double t_s) {
+    const double lead = options_.acceleration_lead_s;
+    leg.reference = [trajectory, lead](double t_s) {
       const traj::TrajectorySample s = trajectory->sample(t_s);
       sim::Setpoint sp;
       sp.position = s.position;
       sp.velocity = s.velocity;
-      sp.acceleration = s.acceleration;
+      sp.acceleration =
+          lead > 0.0 ? trajectory->sample(std::min(t_s + lead, trajectory->duration())).acceleration
+                     : s.acceleration;
       sp.yaw_rad = s.yaw_rad;
       sp.yaw_rate_rad_s = s.yaw_rate_rad_s;
       return sp;
@@ -59,6 +63,31 @@ std::optional<sim::Leg> MavnavPipeline::plan_leg(const Eigen::Vector3d& from_est
     leg.waypoints.assign(route.begin() + 1, route.end());
     last_outcome_ = "waypoints (" + fitted.reason + ")";
   }
+  return leg;
+}
+
+ClassicPipeline::ClassicPipeline(const map::DistanceField& field, ClassicPipelineOptions options)
+    : field_(field), options_(options), planner_(field, options.planner) {}
+
+std::optional<sim::Leg> ClassicPipeline::plan_leg(const Eigen::Vector3d& from_estimate,
+                                                  const Eigen::Vector3d& to, double /*t_now_s*/) {
+  plan::PlanRequest request;
+  request.start = from_estimate;
+  request.goal = to;
+  request.radius_m = 0.0;  // the method's margin is its block, not a radius
+  request.unknown = field_.policy();
+  request.budget.time_ms = options_.plan_budget_ms;
+  request.budget.max_expansions = options_.max_expansions;
+  const plan::PlanResult planned = planner_.plan(request);
+  if (planned.status != plan::PlanStatus::kOk) {
+    last_outcome_ = std::string(plan::to_string(planned.status)) + ": " + planned.reason;
+    return std::nullopt;
+  }
+  sim::Leg leg;
+  leg.mode = sim::Leg::Mode::kWaypoints;
+  leg.waypoints.assign(planned.waypoints.begin() + 1, planned.waypoints.end());
+  if (leg.waypoints.empty()) leg.waypoints.push_back(to);
+  last_outcome_ = "waypoints (" + std::to_string(leg.waypoints.size()) + ")";
   return leg;
 }
 

@@ -293,6 +293,10 @@ MissionResult run_mission(const Mission& mission, const MissionConfig& config,
   result.legs.resize(mission.waypoints.size());
   Setpoint setpoint = hold;
   result.log.push_back(log_row(0.0, setpoint));
+  // Energy so far at each log row, for the transit energy once the settling times are known.
+  std::vector<double> energy_at_row;
+  energy_at_row.reserve(result.log.capacity());
+  energy_at_row.push_back(0.0);
   std::size_t next = 0;
   for (long k = 0; k < total_steps; ++k) {
     const double t = static_cast<double>(k) * dt;
@@ -380,6 +384,7 @@ MissionResult run_mission(const Mission& mission, const MissionConfig& config,
         if (!in_contact && result.collisions.size() < config.max_recorded_collisions) {
           result.collisions.push_back({t_next, truth.position, clearance});
         }
+        if (!in_contact && active >= 0) ++result.legs[static_cast<std::size_t>(active)].collisions;
         in_contact = true;
         ++result.collision_steps;
       } else {
@@ -404,6 +409,7 @@ MissionResult run_mission(const Mission& mission, const MissionConfig& config,
     }
     if ((k + 1) % steps_per_log == 0) {
       result.log.push_back(log_row(t_next, setpoint));
+      energy_at_row.push_back(result.energy_j);
     }
   }
 
@@ -417,6 +423,19 @@ MissionResult run_mission(const Mission& mission, const MissionConfig& config,
   result.final_active_sensor = estimator.active_sensor();
   result.simulated_s = static_cast<double>(total_steps) * dt;
   result.score = score_task(result.log, windows, result.collided, config.scoring);
+  const double log_dt = 1.0 / config.log_rate_hz;
+  const auto energy_at = [&](double t) {
+    const auto row = static_cast<long>(std::lround(t / log_dt));
+    const long last = static_cast<long>(energy_at_row.size()) - 1;
+    return energy_at_row[static_cast<std::size_t>(std::clamp(row, 0L, last))];
+  };
+  for (std::size_t i = 0; i < result.score.waypoints.size() && i < result.legs.size(); ++i) {
+    const WaypointScore& w = result.score.waypoints[i];
+    const double from = w.published_s;
+    const double delay = i == 0 ? config.scoring.first_waypoint_delay_s : 0.0;
+    const double until = std::min(from + delay + w.settling_time_s, windows[i].end_s);
+    result.legs[i].transit_energy_j = energy_at(until) - energy_at(from);
+  }
   return result;
 }
 
@@ -436,6 +455,17 @@ std::string MissionResult::to_json() const {
   j["mean_position_rms_m"] = score.mean_position_rms_m;
   j["mean_angular_rate_rms_rad_s"] = score.mean_angular_rate_rms_rad_s;
   j["energy_j"] = energy_j;
+  double transit = 0.0;
+  for (const auto& l : legs) transit += l.transit_energy_j;
+  j["transit_energy_j"] = transit;
+  double total_settling = 0.0;
+  int settled = 0;
+  for (const auto& w : score.waypoints) {
+    total_settling += w.settling_time_s;
+    settled += w.settled ? 1 : 0;
+  }
+  j["total_settling_time_s"] = total_settling;
+  j["settled_waypoints"] = settled;
   j["min_clearance_m"] = finite_or_null(min_clearance_m);
   j["collided"] = collided;
   j["collision_steps"] = collision_steps;
@@ -477,7 +507,9 @@ std::string MissionResult::to_json() const {
       item["replans"] = l.replans;
       item["emergency_stops"] = l.emergency_stops;
       item["energy_j"] = l.energy_j;
+      item["transit_energy_j"] = l.transit_energy_j;
       item["min_clearance_m"] = finite_or_null(l.min_clearance_m);
+      item["collisions"] = l.collisions;
     }
     waypoints.push_back(item);
   }

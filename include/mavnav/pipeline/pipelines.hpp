@@ -6,14 +6,22 @@
 // within the vehicle's limits whose every sample keeps the radius, and hands the controller that
 // trajectory; if no trajectory can be made it falls back to flying the verified path waypoint by
 // waypoint, and if no path exists it returns nothing (the vehicle holds). Never a colliding leg.
+//
+// `classic` is the seed report's flight, kept as the baseline to beat: its planner
+// (plan::ClassicPlanner — greedy 26-neighbour walk with a fixed 2-voxel block, collinear removal,
+// start–goal ray) and its nodes handed to the controller one by one as position steps, switching
+// when the estimate is within MissionConfig::waypoint_switch_radius_m. It has no safety radius of
+// its own and no trajectory: whatever it hits is the finding.
 #pragma once
 
+#include <cstdint>
 #include <memory>
 #include <optional>
 #include <string>
 
 #include "mavnav/core/vehicle.hpp"
 #include "mavnav/map/distance_field.hpp"
+#include "mavnav/plan/classic.hpp"
 #include "mavnav/plan/planner.hpp"
 #include "mavnav/sim/mission.hpp"
 
@@ -26,7 +34,14 @@ struct PipelineOptions {
   double max_speed_m_s = 2.0;  // trajectory limits
   double max_acceleration_m_s2 = 2.0;
   double plan_budget_ms = 5000.0;
+  // Deterministic budget: wall time alone would let machine load change a flight.
+  std::int64_t max_expansions = 50'000'000;
   double preferred_extra_clearance_m = 0.3;  // see plan_with_preferred_clearance
+  // The controller is handed the trajectory's acceleration this far ahead of its position and
+  // velocity: a feed-forward lead for the attitude loop and rotor lag, which otherwise leave
+  // the vehicle still tilted when the trajectory stops (it then falls back out of the settling
+  // ball). 0 = no lead.
+  double acceleration_lead_s = 0.0;
   VehicleParams vehicle;
 };
 
@@ -43,6 +58,29 @@ class MavnavPipeline : public sim::LegPlanner {
   const map::DistanceField& field_;
   PipelineOptions options_;
   std::unique_ptr<plan::Planner> planner_;
+  std::string last_outcome_;
+};
+
+struct ClassicPipelineOptions {
+  plan::ClassicOptions planner;      // the report's final version: ray, collinear removal, 5×5×5
+  double plan_budget_ms = 60'000.0;  // wall-time backstop; the expansion budget decides
+  std::int64_t max_expansions = 2'000'000;
+};
+
+class ClassicPipeline : public sim::LegPlanner {
+ public:
+  // `field` (the planning field) must outlive the pipeline.
+  explicit ClassicPipeline(const map::DistanceField& field, ClassicPipelineOptions options = {});
+  // The planned nodes after the start, as a waypoint-mode leg; nullopt when the report's planner
+  // finds nothing (a greedy dead end, or an endpoint in blocked space).
+  std::optional<sim::Leg> plan_leg(const Eigen::Vector3d& from_estimate, const Eigen::Vector3d& to,
+                                   double t_now_s) override;
+  [[nodiscard]] const std::string& last_outcome() const { return last_outcome_; }
+
+ private:
+  const map::DistanceField& field_;
+  ClassicPipelineOptions options_;
+  plan::ClassicPlanner planner_;
   std::string last_outcome_;
 };
 

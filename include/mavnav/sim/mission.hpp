@@ -56,6 +56,19 @@ struct Mission {
 Mission make_task(const std::string& name);
 std::vector<std::string> task_names();
 
+// Reads a mission file (YAML; schema in docs/sim.md): name, map, start, start_on_ground,
+// settle_s, takeoff_height_m, waypoints (position, duration_s, yaw_rad), pose_sensors (with
+// failures) and wind. A relative `map` resolves against the file's folder. Strict: throws
+// mavnav::Error naming the file and the key — kIo when the file cannot be read, kBadInput for
+// malformed YAML, unknown or missing keys, wrong types, non-finite or out-of-range numbers and
+// waypoints below the ground plane.
+Mission load_mission(const std::filesystem::path& file);
+
+// Throws mavnav::Error(kBadInput) naming `source` and the key when the start or a waypoint lies
+// outside the map's box.
+void check_mission_inside(const Mission& mission, const map::VoxelGrid& grid,
+                          const std::string& source);
+
 struct Leg {
   enum class Mode { kTrajectory, kWaypoints };
   Mode mode = Mode::kTrajectory;
@@ -136,8 +149,10 @@ struct LegStats {
   bool planned = false;          // the planner returned a leg
   int replans = 0;
   int emergency_stops = 0;
-  double energy_j = 0.0;
+  double energy_j = 0.0;          // from publication to the next publication
+  double transit_energy_j = 0.0;  // from publication until settled (the scored settling time)
   double min_clearance_m = 0.0;
+  int collisions = 0;  // contact episodes that began during the leg
 };
 
 struct MissionResult {

@@ -1,0 +1,141 @@
+// Flights: a mission flown in the simulator by a named pipeline (`mavnav`, `classic` or
+// `straight`), and the seeded side-by-side comparison of pipelines over tasks and seeds that the
+// EuRoC Task 4 benchmark asks for.
+//
+// A MissionWorld is built once per mission — the map's truth (unknown space free, what the judge
+// uses) and its planning view (unknown space occupied) — and shared read-only by every flight, so
+// the comparison runs flights in parallel. Every flight owns its planner and simulator, and all
+// budgets that decide a result are counted, not timed: the results are bit-identical for any
+// thread count. Only wall times (planning, real-time factor) vary from run to run.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "mavnav/map/distance_field.hpp"
+#include "mavnav/map/voxel_grid.hpp"
+#include "mavnav/pipeline/pipelines.hpp"
+#include "mavnav/sim/mission.hpp"
+
+namespace mavnav::pipeline {
+
+class MissionWorld {
+ public:
+  // Loads the mission's map (relative paths against `data_root`), or builds the empty world of
+  // `empty_world` when it names none. Throws mavnav::Error (kIo for a missing map).
+  MissionWorld(const sim::Mission& mission, const std::filesystem::path& data_root);
+  // The physical world for the judge; null for the empty world (the ground plane only).
+  [[nodiscard]] const map::DistanceField* truth() const { return truth_.get(); }
+  [[nodiscard]] const map::DistanceField& planning() const { return *planning_; }
+  [[nodiscard]] const map::VoxelGrid& grid() const { return *grid_; }
+  [[nodiscard]] bool has_map() const { return truth_ != nullptr; }
+
+ private:
+  std::unique_ptr<map::VoxelGrid> grid_;
+  std::unique_ptr<map::DistanceField> truth_;
+  std::unique_ptr<map::DistanceField> planning_;
+};
+
+// "mavnav", "classic", "straight".
+std::vector<std::string> pipeline_names();
+
+struct FlightOptions {
+  std::string pipeline = "mavnav";
+  std::uint64_t seed = 1;
+  // `mavnav`: planning radius and trajectory limits; 6 m/s lets a 22 m leg settle within the 10 s
+  // cap. A faster trajectory or an acceleration lead settles sooner but costs t4.3 accuracy
+  // points (docs/sim.md, "Benchmark").
+  double radius_m = 0.6;
+  double max_speed_m_s = 6.0;
+  double max_acceleration_m_s2 = 5.0;
+  double acceleration_lead_s = 0.0;  // PipelineOptions::acceleration_lead_s
+  // SafeguardOptions::potential_field, for every pipeline.
+  bool potential_field = false;
+  // SafeguardOptions::emergency_stop; unset: on for `mavnav` and `straight`, off for `classic`,
+  // which flies as the seed report did (its stops and re-plans from beside an obstacle make the
+  // greedy walk worse: docs/sim.md, "Benchmark").
+  std::optional<bool> emergency_stop;
+  bool keep_log = true;  // false drops MissionResult::log after scoring (comparisons)
+};
+
+// The simulator configuration a flight of options.pipeline uses: the emergency stop sits below
+// the planning radius
+// (0.33 m body + 0.1 m, looking 0.2 s ahead), so that it guards against tracking errors, not
+// against the plan itself.
+sim::MissionConfig flight_config(const FlightOptions& options, const MissionWorld& world);
+
+struct Flight {
+  std::string pipeline;
+  sim::MissionResult result;
+  double wall_s = 0.0;            // run_mission's wall time, planning included
+  double real_time_factor = 0.0;  // simulated / wall time
+};
+
+// Throws mavnav::Error(kBadInput) for an unknown pipeline, and what run_mission throws.
+Flight fly(const sim::Mission& mission, const MissionWorld& world, const FlightOptions& options);
+
+// One flight of a comparison, reduced to the benchmark's figures.
+struct FlightSummary {
+  std::string task;
+  std::string pipeline;
+  std::uint64_t seed = 0;
+  double points = 0.0;
+  int settled = 0;  // waypoints settled
+  int waypoints = 0;
+  double total_settling_s = 0.0;  // Σ scored settling times (unsettled: 1.01·cap)
+  double position_rms_m = 0.0;    // RMS over the averaged waypoints of their position RMS
+  double energy_j = 0.0;          // whole flight
+  double transit_energy_j = 0.0;  // Σ per waypoint: publication → settled
+  int collisions = 0;             // contact episodes
+  double min_clearance_m = 0.0;
+  double planning_s = 0.0;
+  double wall_s = 0.0;
+  double real_time_factor = 0.0;
+};
+
+// One (task, pipeline) cell over all seeds.
+struct ComparisonRow {
+  std::string task;
+  std::string pipeline;
+  int flights = 0;
+  double mean_points = 0.0;
+  double min_points = 0.0;
+  int settled = 0;  // over all flights
+  int waypoints = 0;
+  double mean_total_settling_s = 0.0;
+  double position_rms_m = 0.0;  // RMS over flights
+  double mean_energy_j = 0.0;
+  double mean_transit_energy_j = 0.0;
+  int collisions = 0;  // over all flights
+  int flights_collided = 0;
+  double mean_planning_s = 0.0;
+  double real_time_factor = 0.0;  // Σ simulated / Σ wall
+};
+
+struct ComparisonOptions {
+  std::vector<std::string> tasks{"t4.1", "t4.2", "t4.3"};
+  // Own missions, flown instead of `tasks` when not empty (rows named by Mission::name).
+  std::vector<sim::Mission> missions;
+  std::vector<std::string> pipelines{"mavnav", "classic"};
+  std::vector<std::uint64_t> seeds{1};
+  int threads = 1;
+  FlightOptions flight;  // pipeline and seed are set per flight
+  std::filesystem::path data_root = ".";
+};
+
+struct Comparison {
+  std::vector<FlightSummary> flights;  // task-major, then pipeline, then seed
+  std::vector<ComparisonRow> rows;     // task-major, then pipeline
+};
+
+// Flies every (task, pipeline, seed) on `threads` threads. Throws mavnav::Error on an unknown
+// task or pipeline, an empty list or threads < 1.
+Comparison compare(const ComparisonOptions& options);
+
+FlightSummary summarize(const std::string& task, const Flight& flight);
+
+}  // namespace mavnav::pipeline

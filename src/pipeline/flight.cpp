@@ -1,0 +1,202 @@
+#include "mavnav/pipeline/flight.hpp"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+#include "mavnav/core/error.hpp"
+#include "mavnav/map/map_io.hpp"
+
+namespace mavnav::pipeline {
+
+MissionWorld::MissionWorld(const sim::Mission& mission, const std::filesystem::path& data_root) {
+  if (mission.map_path.empty()) {
+    grid_ = std::make_unique<map::VoxelGrid>(empty_world(mission));
+    planning_ = std::make_unique<map::DistanceField>(*grid_, map::UnknownPolicy::kFree);
+    return;
+  }
+  const auto path =
+      mission.map_path.is_absolute() ? mission.map_path : data_root / mission.map_path;
+  grid_ = std::make_unique<map::VoxelGrid>(map::load_map(path).grid);
+  truth_ = std::make_unique<map::DistanceField>(*grid_, map::UnknownPolicy::kFree);
+  planning_ = std::make_unique<map::DistanceField>(*grid_, map::UnknownPolicy::kOccupied);
+}
+
+std::vector<std::string> pipeline_names() {
+  return {"mavnav", "classic", "straight"};
+}
+
+sim::MissionConfig flight_config(const FlightOptions& options, const MissionWorld& world) {
+  sim::MissionConfig config;
+  config.seed = options.seed;
+  config.field = world.truth();
+  config.safeguard.margin_m = 0.1;
+  config.safeguard.horizon_s = 0.2;
+  config.safeguard.potential_field = options.potential_field;
+  config.safeguard.emergency_stop = options.emergency_stop.value_or(options.pipeline != "classic");
+  return config;
+}
+
+Flight fly(const sim::Mission& mission, const MissionWorld& world, const FlightOptions& options) {
+  std::unique_ptr<sim::LegPlanner> planner;
+  if (options.pipeline == "mavnav") {
+    PipelineOptions p;
+    p.radius_m = options.radius_m;
+    p.max_speed_m_s = options.max_speed_m_s;
+    p.max_acceleration_m_s2 = options.max_acceleration_m_s2;
+    p.acceleration_lead_s = options.acceleration_lead_s;
+    p.plan_budget_ms = 60'000.0;  // a backstop only: the expansion budget decides (determinism)
+    planner = std::make_unique<MavnavPipeline>(world.planning(), p);
+  } else if (options.pipeline == "classic") {
+    planner = std::make_unique<ClassicPipeline>(world.planning());
+  } else if (options.pipeline == "straight") {
+    planner = std::make_unique<sim::StraightLinePlanner>();
+  } else {
+    throw Error(ErrorKind::kBadInput, "unknown pipeline '" + options.pipeline +
+                                          "' (expected mavnav, classic or straight)");
+  }
+  const sim::MissionConfig config = flight_config(options, world);
+  Flight flight;
+  flight.pipeline = options.pipeline;
+  const auto started = std::chrono::steady_clock::now();
+  flight.result = sim::run_mission(mission, config, *planner);
+  flight.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  flight.real_time_factor = flight.wall_s > 0 ? flight.result.simulated_s / flight.wall_s : 0.0;
+  if (!options.keep_log) {
+    flight.result.log.clear();
+    flight.result.log.shrink_to_fit();
+  }
+  return flight;
+}
+
+FlightSummary summarize(const std::string& task, const Flight& flight) {
+  const sim::MissionResult& r = flight.result;
+  FlightSummary s;
+  s.task = task;
+  s.pipeline = flight.pipeline;
+  s.seed = r.seed;
+  s.points = r.score.total_points;
+  s.waypoints = static_cast<int>(r.score.waypoints.size());
+  double sq = 0.0;
+  int averaged = 0;
+  for (const auto& w : r.score.waypoints) {
+    s.settled += w.settled ? 1 : 0;
+    s.total_settling_s += w.settling_time_s;
+    if (w.in_average) {
+      sq += w.position_rms_m * w.position_rms_m;
+      ++averaged;
+    }
+  }
+  s.position_rms_m = averaged ? std::sqrt(sq / averaged) : 0.0;
+  s.energy_j = r.energy_j;
+  for (const auto& l : r.legs) {
+    s.transit_energy_j += l.transit_energy_j;
+  }
+  s.collisions = static_cast<int>(r.collisions.size());
+  s.min_clearance_m = r.min_clearance_m;
+  s.planning_s = r.planning_time_s;
+  s.wall_s = flight.wall_s;
+  s.real_time_factor = flight.real_time_factor;
+  return s;
+}
+
+Comparison compare(const ComparisonOptions& options) {
+  if ((options.tasks.empty() && options.missions.empty()) || options.pipelines.empty() ||
+      options.seeds.empty()) {
+    throw Error(ErrorKind::kBadInput, "compare: needs at least one task, pipeline and seed");
+  }
+  if (options.threads < 1) throw Error(ErrorKind::kBadInput, "compare: threads must be ≥ 1");
+  const auto known = pipeline_names();
+  for (const auto& p : options.pipelines) {
+    if (std::find(known.begin(), known.end(), p) == known.end()) {
+      throw Error(ErrorKind::kBadInput, "compare: unknown pipeline '" + p + "'");
+    }
+  }
+  std::vector<sim::Mission> missions = options.missions;
+  if (missions.empty()) {
+    for (const auto& t : options.tasks) missions.push_back(sim::make_task(t));
+  }
+  std::vector<std::string> names;
+  std::vector<std::unique_ptr<MissionWorld>> worlds;
+  for (const auto& m : missions) {
+    names.push_back(m.name);
+    worlds.push_back(std::make_unique<MissionWorld>(m, options.data_root));
+    if (worlds.back()->has_map()) sim::check_mission_inside(m, worlds.back()->grid(), m.name);
+  }
+  const std::size_t per_task = options.pipelines.size() * options.seeds.size();
+  const std::size_t total = missions.size() * per_task;
+  Comparison out;
+  out.flights.resize(total);
+  std::vector<double> simulated(total, 0.0);
+  // Each index is one independent flight writing only its own slot: the schedule cannot change a
+  // result.
+  const auto run = [&](std::size_t i) {
+    const std::size_t task = i / per_task;
+    const std::size_t pipeline = (i % per_task) / options.seeds.size();
+    const std::size_t seed = i % options.seeds.size();
+    FlightOptions f = options.flight;
+    f.pipeline = options.pipelines[pipeline];
+    f.seed = options.seeds[seed];
+    f.keep_log = false;
+    const Flight flight = fly(missions[task], *worlds[task], f);
+    out.flights[i] = summarize(names[task], flight);
+    simulated[i] = flight.result.simulated_s;
+  };
+  if (options.threads == 1) {
+    for (std::size_t i = 0; i < total; ++i) run(i);
+  } else {
+    tbb::task_arena arena(options.threads);
+    arena.execute([&] {
+      tbb::parallel_for(tbb::blocked_range<std::size_t>(0, total, 1),
+                        [&](const tbb::blocked_range<std::size_t>& range) {
+                          for (std::size_t i = range.begin(); i != range.end(); ++i) run(i);
+                        });
+    });
+  }
+  for (std::size_t t = 0; t < missions.size(); ++t) {
+    for (std::size_t p = 0; p < options.pipelines.size(); ++p) {
+      ComparisonRow row;
+      row.task = names[t];
+      row.pipeline = options.pipelines[p];
+      row.min_points = std::numeric_limits<double>::infinity();
+      double rms_sq = 0.0;
+      double simulated_s = 0.0;
+      double wall_s = 0.0;
+      for (std::size_t s = 0; s < options.seeds.size(); ++s) {
+        const std::size_t i = t * per_task + p * options.seeds.size() + s;
+        const FlightSummary& f = out.flights[i];
+        ++row.flights;
+        row.mean_points += f.points;
+        row.min_points = std::min(row.min_points, f.points);
+        row.settled += f.settled;
+        row.waypoints += f.waypoints;
+        row.mean_total_settling_s += f.total_settling_s;
+        rms_sq += f.position_rms_m * f.position_rms_m;
+        row.mean_energy_j += f.energy_j;
+        row.mean_transit_energy_j += f.transit_energy_j;
+        row.collisions += f.collisions;
+        row.flights_collided += f.collisions > 0 ? 1 : 0;
+        row.mean_planning_s += f.planning_s;
+        simulated_s += simulated[i];
+        wall_s += f.wall_s;
+      }
+      const double n = row.flights;
+      row.mean_points /= n;
+      row.mean_total_settling_s /= n;
+      row.position_rms_m = std::sqrt(rms_sq / n);
+      row.mean_energy_j /= n;
+      row.mean_transit_energy_j /= n;
+      row.mean_planning_s /= n;
+      row.real_time_factor = wall_s > 0 ? simulated_s / wall_s : 0.0;
+      out.rows.push_back(row);
+    }
+  }
+  return out;
+}
+
+}  // namespace mavnav::pipeline
