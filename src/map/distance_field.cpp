@@ -313,6 +313,10 @@ void DistanceField::walk_cells(const Eigen::Vector3d& a, const Eigen::Vector3d& 
       }
     }
     t_next = std::max(t_next, t + 1e-12);
+    // A last piece shorter than the lattice tolerance is rounding (an end point a few ulps past a
+    // lattice plane): it belongs to this cell. Left to the next cell, whose far corners lie outside
+    // the segment's box, it proved only r − 1e-14 for moves whose box keeps exactly r.
+    if ((1.0 - t_next) * d.cwiseAbs().maxCoeff() < kLatticeTolerance) t_next = 1.0;
     t_next = std::min(t_next, 1.0);
     if (visit(lo, width, u, Eigen::Vector3d(ua + t_next * d), t_next) != 0) return;
     t = t_next;

@@ -196,6 +196,35 @@ TEST(DistanceField, GridMovesBetweenTraversableCentresAreAccepted) {
   EXPECT_GT(checked, 100);
 }
 
+TEST(DistanceField, MovesWhoseBoxKeepsExactlyTheRadiusAreAcceptedDespiteRounding) {
+  // The cropped Freiburg campus grid's origin and resolution: centre coordinates there come out a
+  // few ulps off the lattice (174.00000000000003), which once left a 1e-14-voxel last piece of the
+  // walk in the next cell and proved only r − 6e-15. A wall at x = 0 puts every centre with x = 3
+  // exactly 2.5 voxels = 0.5 m from blocked space (hand-worked), x = 4 at 0.7 m.
+  VoxelGrid grid(Index3(8, 180, 8), 0.2, Eigen::Vector3d(-40.0, -100.0, -8.2000000000000011),
+                 VoxelState::kFree);
+  for (int z = 0; z < 8; ++z)
+    for (int y = 0; y < 180; ++y) grid.set_state(Index3(0, y, z), VoxelState::kOccupied);
+  const DistanceField field(grid, UnknownPolicy::kFree);
+  const double r = 0.5;
+  ASSERT_EQ(field.centre_clearance(Index3(3, 90, 4)), 0.5);
+  int checked = 0;
+  for (int z = 0; z + 1 < 8; ++z) {
+    for (int y = 0; y + 1 < 180; ++y) {
+      for (const auto& [from, to] : {std::pair{Index3(3, y, z), Index3(4, y + 1, z + 1)},
+                                     std::pair{Index3(4, y, z), Index3(3, y + 1, z + 1)},
+                                     std::pair{Index3(3, y, z), Index3(3, y + 1, z + 1)}}) {
+        ++checked;
+        EXPECT_TRUE(field.segment_clear(grid.centre(from), grid.centre(to), r))
+            << from.transpose() << " -> " << to.transpose();
+        EXPECT_GE(field.segment_min_clearance(grid.centre(from), grid.centre(to)), r)
+            << from.transpose() << " -> " << to.transpose();
+      }
+    }
+  }
+  EXPECT_EQ(checked, 7 * 179 * 3);
+}
+
 TEST(DistanceField, SquaredTransformMatchesTheMetricField) {
   const VoxelGrid grid = test::random_grid(Index3(6, 5, 4), 0.1, 0.0, 5);
   const DistanceField field(grid, UnknownPolicy::kOccupied);
