@@ -2,7 +2,7 @@
 PRESET ?= release
 BUILD := build/$(PRESET)
 DEMO_MAP := data/euroc_power_plant_2015.bt
-.PHONY: deps configure build demo test asan-test bench format tidy clean
+.PHONY: deps configure build demo test asan-test bench bench-report format tidy clean
 
 deps:
 	@scripts/install-deps
@@ -24,6 +24,10 @@ asan-test:
 
 bench: build
 	@$(BUILD)/bench/mavnav_bench_edt
+
+# Runs the bundled suites (bench/suites/) and rewrites the results part of docs/benchmarks.md.
+bench-report: build
+	@scripts/bench-report $(BUILD)/mavnav
 
 format:
 	@git ls-files '*.cpp' '*.hpp' | xargs clang-format -i
