@@ -11,6 +11,8 @@
 #include "mavnav/pipeline/flight.hpp"
 #include "mavnav/sim/mission.hpp"
 #include "mavnav/sim/scoring.hpp"
+#include "mavnav/view/records.hpp"
+#include "mavnav/view/view.hpp"
 
 namespace mavnav::cli {
 namespace {
@@ -25,6 +27,7 @@ struct FlyArgs {
   double wind = 0.0;
   bool json = false;
   std::string log;
+  std::string view;
   pipeline::FlightOptions flight;
   bool compare = false;
   bool no_emergency_stop = false;
@@ -230,6 +233,23 @@ int run_single(const FlyArgs& args, const CLI::App& cmd) {
     if (!log) throw UsageError("--log: cannot write " + args.log);
     sim::write_log_csv(log, result.log);
   }
+  if (!args.view.empty()) {
+    // The view reads the flight through the same CSV a user would hand `mavnav view --log`.
+    std::stringstream csv;
+    sim::write_log_csv(csv, result.log);
+    view::ViewScene scene;
+    scene.title =
+        result.task + " — " + args.pipeline + " pipeline, seed " + std::to_string(args.seed);
+    scene.flight = view::read_flight_log_csv(csv, "flight log");
+    // The mission's points (start, then each published waypoint) stand for the path.
+    scene.path.push_back(mission.start_position);
+    for (const auto& w : mission.waypoints) scene.path.push_back(w.position);
+    scene.metrics = {{"points", std::to_string(result.score.total_points)},
+                     {"collisions", std::to_string(result.collisions.size())}};
+    for (auto& m : view::flight_metrics(view::summarize_flight(scene.flight)))
+      scene.metrics.push_back(m);
+    view::write_view_file(args.view, world.grid(), scene, viewer_dir());
+  }
   nlohmann::json out = nlohmann::json::parse(result.to_json());
   out["pipeline"] = args.pipeline;
   out["potential_field"] = options.potential_field;
@@ -298,6 +318,8 @@ Runner add_fly_command(CLI::App& app) {
                 "Add the repulsive potential field to the controller (report, appendix C.2)");
   cmd->add_flag("--json", args->json, "One JSON document on stdout");
   cmd->add_option("--log", args->log, "Write the 100 Hz flight log (CSV)");
+  cmd->add_option("--view", args->view,
+                  "Also write a self-contained 3D HTML view of the map and the flight");
   cmd->add_flag("--compare", args->compare,
                 "Fly --pipelines on --tasks over --seeds and print a side-by-side table");
   cmd->add_option("--tasks", args->tasks, "--compare: tasks")
@@ -327,7 +349,7 @@ Runner add_fly_command(CLI::App& app) {
       }
     }
     if (args->compare) {
-      for (const char* single : {"--log", "--task", "--seed", "--wind"}) {
+      for (const char* single : {"--log", "--view", "--task", "--seed", "--wind"}) {
         if (cmd->count(single) > 0) {
           throw UsageError(std::string("--compare: ") + single +
                            " does not apply (use --tasks or --mission, --seeds)");

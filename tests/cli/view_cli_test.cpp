@@ -76,6 +76,21 @@ TEST(ViewCli, ViewAndPlotOfAFlight) {
   EXPECT_NE(text.find("</svg>"), std::string::npos);
 }
 
+TEST(ViewCli, FlyViewEmbedsTheFlownTrack) {
+  if (!viewer_installed()) GTEST_SKIP() << "three.js missing: run scripts/install-deps";
+  const auto page = test::temp_path("fly_view.html");
+  const auto r = test::run_cli("fly --task t4.1 --seed 1 --json --view " + page.string());
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const auto flight = nlohmann::json::parse(r.out);
+  const auto scene = embedded_scene(read_text(page));
+  ASSERT_FALSE(scene.is_null()) << "no scene data in " << page;
+  // The mission's start and its published waypoints stand for the path.
+  EXPECT_EQ(scene["path"].size(), flight["waypoints"].size() + 1);
+  ASSERT_TRUE(scene.contains("flight"));
+  // The 100 Hz log of the whole simulated flight (thinned only beyond 20,000 samples).
+  EXPECT_GT(scene["flight"]["count"].get<double>(), 1000.0);
+}
+
 TEST(ViewCli, BadInputsExitTwoNamingTheProblem) {
   const auto page = test::temp_path("bad_view.html");
   const auto missing_plan =
