@@ -434,14 +434,7 @@ PlanResult OmplPlanner::plan(const PlanRequest& request) {
     out.front() = request.start;
     out.back() = request.goal;
     result.length_m = path_length(out);
-    double min_clearance = kInf;
-    for (std::size_t i = 1; i < out.size(); ++i) {
-      // The field's bound is looser than the test each segment passed at r: raise it to r there.
-      double bound = field.segment_min_clearance(out[i - 1], out[i]);
-      if (bound < radius && field.segment_clear(out[i - 1], out[i], radius)) bound = radius;
-      min_clearance = std::min(min_clearance, bound);
-    }
-    result.min_clearance_m = min_clearance;
+    result.min_clearance_m = proven_min_clearance(field, out, radius);
     result.status = PlanStatus::kOk;
     result.reason.clear();
     result.stats.expanded = context.samples;

@@ -2,6 +2,7 @@
 #include "mavnav/plan/planner.hpp"
 
 #include <algorithm>
+#include <limits>
 
 #include "mavnav/core/error.hpp"
 
@@ -35,6 +36,19 @@ double path_length(const std::vector<Eigen::Vector3d>& waypoints) {
     length += (waypoints[i] - waypoints[i - 1]).norm();
   }
   return length;
+}
+
+double proven_min_clearance(const map::DistanceField& field,
+                            const std::vector<Eigen::Vector3d>& waypoints, double radius_m) {
+  double lowest = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 1; i < waypoints.size(); ++i) {
+    double bound = field.segment_min_clearance(waypoints[i - 1], waypoints[i]);
+    if (bound < radius_m && field.segment_clear(waypoints[i - 1], waypoints[i], radius_m)) {
+      bound = radius_m;
+    }
+    lowest = std::min(lowest, bound);
+  }
+  return lowest;
 }
 
 std::vector<std::string> planner_names() {

@@ -166,15 +166,7 @@ PlanResult LazyThetaStar::plan(const PlanRequest& request) {
   compact.back() = request.goal;
   out = std::move(compact);
   result.length_m = path_length(out);
-  double min_clearance = kInf;
-  for (std::size_t i = 1; i < out.size(); ++i) {
-    // segment_min_clearance is a looser bound than the test every segment passed at r, so a
-    // segment proven clear reports at least r.
-    double bound = field.segment_min_clearance(out[i - 1], out[i]);
-    if (bound < radius && field.segment_clear(out[i - 1], out[i], radius)) bound = radius;
-    min_clearance = std::min(min_clearance, bound);
-  }
-  result.min_clearance_m = min_clearance;
+  result.min_clearance_m = proven_min_clearance(field, out, radius);
   result.status = PlanStatus::kOk;
   result.reason.clear();
   result.stats.plan_ms =

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "mavnav/core/error.hpp"
+#include "mavnav/core/text.hpp"
 #include "mavnav/suite/suite.hpp"
 
 namespace mavnav::suite {
@@ -131,29 +132,6 @@ std::string csv_field(const std::string& text) {
     out += c;
   }
   return out + "\"";
-}
-
-std::string xml_escape(const std::string& text) {
-  std::string out;
-  for (const char c : text) {
-    switch (c) {
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '&':
-        out += "&amp;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      default:
-        out += c;
-    }
-  }
-  return out;
 }
 
 }  // namespace

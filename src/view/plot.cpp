@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "mavnav/core/error.hpp"
+#include "mavnav/core/text.hpp"
 
 namespace mavnav::view {
 namespace {
@@ -28,29 +29,6 @@ std::string fixed(double v, int decimals) {
   char buffer[64];
   std::snprintf(buffer, sizeof buffer, "%.*f", decimals, v);
   return buffer;
-}
-
-std::string escape(const std::string& text) {
-  std::string out;
-  for (const char c : text) {
-    switch (c) {
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '&':
-        out += "&amp;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      default:
-        out += c;
-    }
-  }
-  return out;
 }
 
 // A round tick step giving about `target` intervals over `range`.
@@ -146,7 +124,7 @@ PlotStats write_flight_plot_svg(std::ostream& out, const FlightLog& log,
       << "\" font-family=\"sans-serif\" font-size=\"11\">\n"
       << "<rect width=\"100%\" height=\"100%\" fill=\"#ffffff\"/>\n"
       << "<text x=\"" << left << "\" y=\"22\" font-size=\"15\" font-weight=\"bold\">"
-      << escape(options.title) << "</text>\n";
+      << xml_escape(options.title) << "</text>\n";
   PlotStats stats;
   stats.points_per_series = keep.size();
   for (std::size_t p = 0; p < panels.size(); ++p) {
@@ -166,7 +144,7 @@ PlotStats write_flight_plot_svg(std::ostream& out, const FlightLog& log,
     const auto py = [&](double v) { return y0 + panel_h - (v - lo) / (hi - lo) * panel_h; };
     svg << "<g id=\"panel-" << p << "\">\n"
         << "<text x=\"" << left << "\" y=\"" << fixed(y0 - 6, 1) << "\" font-weight=\"bold\">"
-        << escape(panel.title) << " (" << escape(panel.unit) << ")</text>\n"
+        << xml_escape(panel.title) << " (" << xml_escape(panel.unit) << ")</text>\n"
         << "<rect x=\"" << left << "\" y=\"" << fixed(y0, 1) << "\" width=\"" << fixed(plot_w, 1)
         << "\" height=\"" << fixed(panel_h, 1) << "\" fill=\"none\" stroke=\"#888\"/>\n";
     const int v_decimals = decimals_for(v_step);
@@ -208,7 +186,7 @@ PlotStats write_flight_plot_svg(std::ostream& out, const FlightLog& log,
           << fixed(left + plot_w + 28, 1) << "\" y1=\"" << fixed(ly - 4, 1) << "\" y2=\""
           << fixed(ly - 4, 1) << "\" stroke=\"" << series.color << "\" stroke-width=\"2\"/>"
           << "<text x=\"" << fixed(left + plot_w + 32, 1) << "\" y=\"" << fixed(ly, 1) << "\">"
-          << escape(series.label) << "</text>\n";
+          << xml_escape(series.label) << "</text>\n";
     }
     svg << "</g>\n";
   }

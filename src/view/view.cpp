@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "mavnav/core/error.hpp"
+#include "mavnav/core/text.hpp"
 
 namespace mavnav::view {
 namespace {
@@ -171,29 +172,6 @@ std::string fill_template(const std::string& text,
   return out;
 }
 
-std::string html_escape(const std::string& text) {
-  std::string out;
-  for (const char c : text) {
-    switch (c) {
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '&':
-        out += "&amp;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      default:
-        out += c;
-    }
-  }
-  return out;
-}
-
 std::string format_number(double v, int decimals, const char* unit) {
   std::ostringstream s;
   s.setf(std::ios::fixed);
@@ -310,7 +288,7 @@ ViewStats write_view_html(std::ostream& out, const map::VoxelGrid& grid, const V
 
   if (assets.viewer_js.find("</script") != std::string::npos)
     throw Error(ErrorKind::kBadInput, "viewer.js must not contain \"</script\"");
-  const std::string title = html_escape(scene.title);
+  const std::string title = xml_escape(scene.title);
   const std::string scene_data = script_safe(data.dump());
   const std::string three_core = script_safe(nlohmann::json(assets.three_core_js).dump());
   const std::string three_module = script_safe(nlohmann::json(assets.three_module_js).dump());

@@ -77,4 +77,10 @@ std::unique_ptr<Planner> make_planner(const std::string& name, const map::Distan
 // Length of a polyline (m).
 double path_length(const std::vector<Eigen::Vector3d>& waypoints);
 
+// A lower bound on the clearance of a path whose segments were each proven clear at `radius_m`:
+// the field's cell-walk bound per segment, raised to the radius where segment_clear proves it
+// (the walk's bound is the looser of the two).
+double proven_min_clearance(const map::DistanceField& field,
+                            const std::vector<Eigen::Vector3d>& waypoints, double radius_m);
+
 }  // namespace mavnav::plan
