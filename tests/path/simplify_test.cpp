@@ -46,17 +46,19 @@ TEST(Verifier, RejectsBrokenPaths) {
   EXPECT_NE(verify({a}, a, a, field, 0.0), "");
 }
 
-TEST(Shortcut, NeverLongerNeverUnsafeOnPlannedPaths) {
-  int checked = 0;
-  double total_ratio = 0.0;
+// Calls visit(field, request, result) for every ok A* answer (r = 0.5 m) to `queries` random
+// queries on generated forest, indoor and city maps of the given seed.
+template <typename Visit>
+void for_planned_paths(std::uint64_t map_seed, std::uint64_t query_seed, int queries,
+                       Visit&& visit) {
   for (const auto kind : {map::MapKind::kForest, map::MapKind::kIndoor, map::MapKind::kCity}) {
-    const map::VoxelGrid grid = map::generate_map({kind, 5, 0.5});
+    const map::VoxelGrid grid = map::generate_map({kind, map_seed, 0.5});
     const map::DistanceField field(grid, map::UnknownPolicy::kOccupied);
     auto planner = plan::make_planner("astar", field);
-    map::SplitMix64 rng(static_cast<std::uint64_t>(kind) + 1);
+    map::SplitMix64 rng(static_cast<std::uint64_t>(kind) + query_seed);
     const Eigen::Vector3d lo = grid.bounds_min();
     const Eigen::Vector3d hi = grid.bounds_max();
-    for (int i = 0; i < 40; ++i) {
+    for (int i = 0; i < queries; ++i) {
       plan::PlanRequest q;
       q.radius_m = 0.5;
       q.budget.time_ms = std::numeric_limits<double>::infinity();
@@ -68,20 +70,29 @@ TEST(Shortcut, NeverLongerNeverUnsafeOnPlannedPaths) {
       q.start = random_point();
       q.goal = random_point();
       const plan::PlanResult r = planner->plan(q);
-      if (r.status != plan::PlanStatus::kOk) continue;
-      ++checked;
-      ASSERT_EQ(verify(r.waypoints, q.start, q.goal, field, q.radius_m), "");
-      const Path collinear = remove_collinear(r.waypoints);
-      EXPECT_NEAR(measure(collinear, field).length_m, r.length_m, 1e-9);
-      const Path shorter = shortcut(r.waypoints, field, q.radius_m);
-      EXPECT_EQ(verify(shorter, q.start, q.goal, field, q.radius_m), "");
-      const double length = measure(shorter, field).length_m;
-      EXPECT_LE(length, r.length_m + 1e-9);
-      EXPECT_GE(length, (q.goal - q.start).norm() - 1e-9);
-      EXPECT_LE(shorter.size(), r.waypoints.size());
-      total_ratio += length / r.length_m;
+      if (r.status == plan::PlanStatus::kOk) visit(field, q, r);
     }
   }
+}
+
+TEST(Shortcut, NeverLongerNeverUnsafeOnPlannedPaths) {
+  int checked = 0;
+  double total_ratio = 0.0;
+  for_planned_paths(
+      5, 1, 40,
+      [&](const map::DistanceField& field, const plan::PlanRequest& q, const plan::PlanResult& r) {
+        ++checked;
+        ASSERT_EQ(verify(r.waypoints, q.start, q.goal, field, q.radius_m), "");
+        const Path collinear = remove_collinear(r.waypoints);
+        EXPECT_NEAR(measure(collinear, field).length_m, r.length_m, 1e-9);
+        const Path shorter = shortcut(r.waypoints, field, q.radius_m);
+        EXPECT_EQ(verify(shorter, q.start, q.goal, field, q.radius_m), "");
+        const double length = measure(shorter, field).length_m;
+        EXPECT_LE(length, r.length_m + 1e-9);
+        EXPECT_GE(length, (q.goal - q.start).norm() - 1e-9);
+        EXPECT_LE(shorter.size(), r.waypoints.size());
+        total_ratio += length / r.length_m;
+      });
   EXPECT_GT(checked, 15);
   EXPECT_LT(total_ratio / checked, 1.0) << "shortcutting shortened nothing on average";
 }
@@ -152,39 +163,21 @@ TEST(PushAway, StaysPutWithoutRoomOrWithoutAPreference) {
 
 TEST(PushAway, NeverLowersClearanceNorBreaksPlannedPaths) {
   int checked = 0, raised = 0;
-  for (const auto kind : {map::MapKind::kForest, map::MapKind::kIndoor, map::MapKind::kCity}) {
-    const map::VoxelGrid grid = map::generate_map({kind, 7, 0.5});
-    const map::DistanceField field(grid, map::UnknownPolicy::kOccupied);
-    auto planner = plan::make_planner("astar", field);
-    map::SplitMix64 rng(static_cast<std::uint64_t>(kind) + 11);
-    const Eigen::Vector3d lo = grid.bounds_min();
-    const Eigen::Vector3d hi = grid.bounds_max();
-    for (int i = 0; i < 30; ++i) {
-      plan::PlanRequest q;
-      q.radius_m = 0.5;
-      q.budget.time_ms = std::numeric_limits<double>::infinity();
-      const auto random_point = [&] {
-        return Eigen::Vector3d(rng.uniform(lo.x() + 1, hi.x() - 1),
-                               rng.uniform(lo.y() + 1, hi.y() - 1),
-                               rng.uniform(1.0, std::min(hi.z() - 1, 6.0)));
-      };
-      q.start = random_point();
-      q.goal = random_point();
-      const plan::PlanResult r = planner->plan(q);
-      if (r.status != plan::PlanStatus::kOk) continue;
-      const Path shorter = shortcut(r.waypoints, field, q.radius_m);
-      PushAwayOptions options;
-      options.preferred_clearance_m = 1.0;
-      const Path pushed = push_away(shorter, field, q.radius_m, options).path;
-      ++checked;
-      ASSERT_EQ(verify(pushed, q.start, q.goal, field, q.radius_m), "");
-      const PathMetrics before = measure(shorter, field);
-      const PathMetrics after = measure(pushed, field);
-      EXPECT_GE(after.min_clearance_m, before.min_clearance_m - 1e-9);
-      EXPECT_LE(after.length_m, before.length_m * 1.05 + 1e-9);
-      if (after.min_clearance_m > before.min_clearance_m + 0.05) ++raised;
-    }
-  }
+  for_planned_paths(
+      7, 11, 30,
+      [&](const map::DistanceField& field, const plan::PlanRequest& q, const plan::PlanResult& r) {
+        const Path shorter = shortcut(r.waypoints, field, q.radius_m);
+        PushAwayOptions options;
+        options.preferred_clearance_m = 1.0;
+        const Path pushed = push_away(shorter, field, q.radius_m, options).path;
+        ++checked;
+        ASSERT_EQ(verify(pushed, q.start, q.goal, field, q.radius_m), "");
+        const PathMetrics before = measure(shorter, field);
+        const PathMetrics after = measure(pushed, field);
+        EXPECT_GE(after.min_clearance_m, before.min_clearance_m - 1e-9);
+        EXPECT_LE(after.length_m, before.length_m * 1.05 + 1e-9);
+        if (after.min_clearance_m > before.min_clearance_m + 0.05) ++raised;
+      });
   EXPECT_GT(checked, 15);
   EXPECT_GT(raised, 0) << "push-away raised no path's clearance";
 }
