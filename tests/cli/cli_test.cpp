@@ -95,6 +95,26 @@ TEST(Cli, PlanSeedsAndParametrisesTheSamplers) {
   EXPECT_NE(malformed.out.find("NAME=NUMBER"), std::string::npos) << malformed.out;
 }
 
+TEST(Cli, PlanPushAwayRaisesClearanceWithinItsBudget) {
+  const std::string query = "plan " + kMap + " --start 0,0,1 --goal 2,-27,15 --json";
+  const auto plain = test::run_cli(query);
+  const auto pushed = test::run_cli(query + " --push-away 1.0 --push-max-lengthen 0.05");
+  ASSERT_EQ(plain.exit_code, 0) << plain.out;
+  ASSERT_EQ(pushed.exit_code, 0) << pushed.out;
+  const auto a = nlohmann::json::parse(plain.out);
+  const auto b = nlohmann::json::parse(pushed.out);
+  EXPECT_GT(b["path"]["push_away"]["moves"].get<int>(), 0);
+  EXPECT_GE(b["min_clearance_m"].get<double>(), a["min_clearance_m"].get<double>() - 1e-9);
+  EXPECT_GT(b["path"]["mean_clearance_m"].get<double>(),
+            a["path"]["mean_clearance_m"].get<double>());
+  EXPECT_LE(b["length_m"].get<double>(), a["length_m"].get<double>() * 1.05 + 1e-9);
+  EXPECT_EQ(b["waypoints"].front(), a["waypoints"].front());
+  EXPECT_EQ(b["waypoints"].back(), a["waypoints"].back());
+  const auto below = test::run_cli(query + " --push-away 0.4", true);  // not above --radius 0.5
+  EXPECT_EQ(below.exit_code, 2);
+  EXPECT_NE(below.out.find("--push-away"), std::string::npos) << below.out;
+}
+
 TEST(Cli, GenIsDeterministic) {
   const auto a = test::temp_path("gen_a.bt");
   const auto b = test::temp_path("gen_b.bt");
