@@ -274,17 +274,8 @@ PlanResult GridSearch::plan(const PlanRequest& request) {
   const std::int64_t goal_node = query.goal_node;
   // A* with the octile heuristic.
   const std::uint8_t* traversable = trav.traversable.data();
-  const std::int64_t padded_count = stride_z_ * padded_size_.z();
-  if (nodes_.size() != static_cast<std::size_t>(padded_count)) {
-    nodes_.reset(static_cast<std::size_t>(padded_count));
-    query_ = 0;
-  }
-  query_ += 2;
-  if (query_ == 0 || query_ + 1 == 0) {  // wrapped: clear once every 2³¹ queries
-    nodes_.zero();
-    query_ = 2;
-  }
-  const std::uint32_t seen = query_;
+  const std::uint32_t seen =
+      next_query_stamp(nodes_, static_cast<std::size_t>(stride_z_ * padded_size_.z()), query_);
   const std::uint32_t closed = query_ + 1;
   const map::Index3 goal_v = unpadded(goal_node);
   heap_.clear();

@@ -40,17 +40,8 @@ PlanResult LazyThetaStar::plan(const PlanRequest& request) {
   const std::int64_t start_node = query.start_node;
   const std::int64_t goal_node = query.goal_node;
 
-  const std::size_t padded_count = query.traversability->component.size();
-  if (nodes_.size() != padded_count) {
-    nodes_.reset(padded_count);
-    query_ = 0;
-  }
-  query_ += 2;
-  if (query_ == 0 || query_ + 1 == 0) {  // wrapped: clear once every 2³¹ queries
-    nodes_.zero();
-    query_ = 2;
-  }
-  const std::uint32_t seen = query_;
+  const std::uint32_t seen =
+      next_query_stamp(nodes_, query.traversability->component.size(), query_);
   const std::uint32_t closed = query_ + 1;
   const map::Index3 goal_v = grid_search_.unpadded(goal_node);
   const auto h = [&](const map::Index3& v) {

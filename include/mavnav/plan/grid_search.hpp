@@ -67,6 +67,22 @@ class ZeroedBuffer {
   std::size_t size_ = 0;
 };
 
+// Per-query stamps instead of clearing the workspace: sizes `nodes` for `count` voxels and returns
+// this query's "seen" stamp (its "closed" stamp is one more); clears once when the stamps wrap.
+template <class Buffer>
+std::uint32_t next_query_stamp(Buffer& nodes, std::size_t count, std::uint32_t& query) {
+  if (nodes.size() != count) {
+    nodes.reset(count);
+    query = 0;
+  }
+  query += 2;
+  if (query == 0 || query + 1 == 0) {  // wrapped: clear once every 2³¹ queries
+    nodes.zero();
+    query = 2;
+  }
+  return query;
+}
+
 // The open list of the grid planners: a 4-ary min-heap (half the depth of a binary heap, and a
 // node's four children share a cache line or two). `Before(a, b)` is true when a pops first (a
 // strict weak order). The heap is deterministic, so the same pushes and pops give the same
