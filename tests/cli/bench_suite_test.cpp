@@ -4,7 +4,9 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <vector>
 
+#include "suite/suite_json.hpp"
 #include "test_support.hpp"
 
 namespace mavnav {
@@ -35,16 +37,6 @@ std::string read(const std::filesystem::path& file) {
   std::stringstream s;
   s << in.rdbuf();
   return s.str();
-}
-
-json without_times(json j) {
-  j.erase("shard");
-  for (auto& row : j["rows"]) {
-    row.erase("median_ms");
-    row.erase("p90_ms");
-  }
-  for (auto& q : j["queries"]) q.erase("time_ms");
-  return j;
 }
 
 TEST(BenchSuiteCli, PrintsTheTableAndWritesJsonCsvSvg) {
@@ -94,36 +86,41 @@ TEST(BenchSuiteCli, MergedShardsEqualTheWholeRun) {
       0);
   const auto merged = test::run_cli("bench merge " + b.string() + " " + a.string() + " --json");
   ASSERT_EQ(merged.exit_code, 0) << merged.out;
-  EXPECT_EQ(without_times(json::parse(merged.out)), without_times(json::parse(whole.out)));
+  EXPECT_EQ(test::suite_json_without_times(json::parse(merged.out)),
+            test::suite_json_without_times(json::parse(whole.out)));
   const auto table = test::run_cli("bench merge " + a.string() + " " + b.string());
   EXPECT_NE(table.out.find("| forest | theta | 5 |"), std::string::npos) << table.out;
   for (const auto& f : {suite, a, b}) std::filesystem::remove(f);
 }
 
 TEST(BenchSuiteCli, BadInputExitsWithTwoAndNamesTheProblem) {
-  const auto unknown_planner = write_suite("bad-planner.yaml",
-                                           "planners: [astar, hyperdrive]\nmaps:\n  - name: m\n"
-                                           "    generate: {kind: forest}\n    queries:\n"
-                                           "      - pairs: [[1, 2, 3, 4, 5, 6]]\n");
-  auto r = test::run_cli("bench suite " + unknown_planner.string(), true);
-  EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.out.find("unknown planner 'hyperdrive'"), std::string::npos) << r.out;
-
-  const auto missing_map = write_suite("bad-map.yaml",
-                                       "planners: [astar]\nmaps:\n  - name: m\n"
-                                       "    file: not-here.bt\n    queries:\n"
-                                       "      - pairs: [[1, 2, 3, 4, 5, 6]]\n");
-  r = test::run_cli("bench suite " + missing_map.string(), true);
-  EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.out.find("not-here.bt"), std::string::npos) << r.out;
-
-  const auto bad_number = write_suite("bad-number.yaml",
-                                      "planners: [astar]\nmaps:\n  - name: m\n"
-                                      "    generate: {kind: forest}\n    radius: 0.5m\n"
-                                      "    queries:\n      - pairs: [[1, 2, 3, 4, 5, 6]]\n");
-  r = test::run_cli("bench suite " + bad_number.string(), true);
-  EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.out.find("'0.5m'"), std::string::npos) << r.out;
+  struct BadSuite {
+    const char* file;
+    const char* yaml;
+    const char* named;  // what the message must name
+  };
+  const std::vector<BadSuite> bad_suites = {
+      {"bad-planner.yaml",
+       "planners: [astar, hyperdrive]\nmaps:\n  - name: m\n    generate: {kind: forest}\n"
+       "    queries:\n      - pairs: [[1, 2, 3, 4, 5, 6]]\n",
+       "unknown planner 'hyperdrive'"},
+      {"bad-map.yaml",
+       "planners: [astar]\nmaps:\n  - name: m\n    file: not-here.bt\n    queries:\n"
+       "      - pairs: [[1, 2, 3, 4, 5, 6]]\n",
+       "not-here.bt"},
+      {"bad-number.yaml",
+       "planners: [astar]\nmaps:\n  - name: m\n    generate: {kind: forest}\n    radius: 0.5m\n"
+       "    queries:\n      - pairs: [[1, 2, 3, 4, 5, 6]]\n",
+       "'0.5m'"},
+  };
+  test::CommandResult r;
+  for (const BadSuite& bad : bad_suites) {
+    const auto file = write_suite(bad.file, bad.yaml);
+    r = test::run_cli("bench suite " + file.string(), true);
+    EXPECT_EQ(r.exit_code, 2) << bad.file;
+    EXPECT_NE(r.out.find(bad.named), std::string::npos) << r.out;
+    std::filesystem::remove(file);
+  }
 
   const auto good = write_suite("good.yaml", kSuite);
   for (const char* shard : {"3/2", "0/2", "1-2", "1/2x"}) {
@@ -136,9 +133,7 @@ TEST(BenchSuiteCli, BadInputExitsWithTwoAndNamesTheProblem) {
   EXPECT_NE(r.out.find("not a `mavnav bench suite --json` result"), std::string::npos) << r.out;
   r = test::run_cli("bench suite /no/such/suite.yaml", true);
   EXPECT_EQ(r.exit_code, 2);
-  for (const auto& f : {unknown_planner, missing_map, bad_number, good}) {
-    std::filesystem::remove(f);
-  }
+  std::filesystem::remove(good);
 }
 
 }  // namespace

@@ -6,9 +6,12 @@
 #include <deque>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <utility>
+#include <vector>
 
 #include "mavnav/core/error.hpp"
 #include "mavnav/suite/suite.hpp"
+#include "suite/suite_json.hpp"
 #include "test_support.hpp"
 
 namespace mavnav::suite {
@@ -230,38 +233,33 @@ TEST(RandomQueries, NeverPairAcrossAWall) {
   EXPECT_THROW((void)draw_connected_pairs(field, 0.0, 1, 1, 20.0), Error);
 }
 
+// An `ok` answer with the given waypoints and claimed length.
+plan::PlanResult ok_answer(std::vector<Eigen::Vector3d> waypoints, double length_m) {
+  plan::PlanResult answer;
+  answer.status = plan::PlanStatus::kOk;
+  answer.waypoints = std::move(waypoints);
+  answer.length_m = length_m;
+  return answer;
+}
+
 TEST(Verifier, RejectsABrokenPathAndAcceptsAGoodOne) {
   const map::VoxelGrid grid = two_rooms();
   const map::DistanceField field(grid, map::UnknownPolicy::kFree);
   const Query q{Vec(1.5, 1.5, 1.5), Vec(1.5, 4.5, 3.5), "hand"};
-  plan::PlanResult good;
-  good.status = plan::PlanStatus::kOk;
-  good.waypoints = {q.start, Vec(1.5, 4.5, 1.5), q.goal};
-  good.length_m = 3.0 + 2.0;
+  const plan::PlanResult good = ok_answer({q.start, Vec(1.5, 4.5, 1.5), q.goal}, 3.0 + 2.0);
   EXPECT_EQ(check_answer(good, q, field, 0.5), "");
-
-  plan::PlanResult wrong_length = good;
-  wrong_length.length_m = 4.0;
-  EXPECT_NE(check_answer(wrong_length, q, field, 0.5), "");
-
-  plan::PlanResult short_of_goal = good;
-  short_of_goal.waypoints.back() = Vec(1.5, 4.5, 2.5);
-  short_of_goal.length_m = 4.0;
-  EXPECT_NE(check_answer(short_of_goal, q, field, 0.5), "");
+  EXPECT_NE(check_answer(ok_answer(good.waypoints, 4.0), q, field, 0.5), "") << "wrong length";
+  EXPECT_NE(check_answer(ok_answer({q.start, Vec(1.5, 4.5, 1.5), Vec(1.5, 4.5, 2.5)}, 4.0), q,
+                         field, 0.5),
+            "")
+      << "short of the goal";
 
   // Through the wall into the other room.
   const Query across{Vec(1.5, 1.5, 1.5), Vec(8.5, 1.5, 1.5), "hand"};
-  plan::PlanResult through;
-  through.status = plan::PlanStatus::kOk;
-  through.waypoints = {across.start, across.goal};
-  through.length_m = 7.0;
-  EXPECT_NE(check_answer(through, across, field, 0.0), "");
+  EXPECT_NE(check_answer(ok_answer({across.start, across.goal}, 7.0), across, field, 0.0), "");
   // Too close to the wall for r = 1 (the segment passes 0.5 m from it).
   const Query near{Vec(3.5, 1.5, 1.5), Vec(3.5, 4.5, 1.5), "hand"};
-  plan::PlanResult grazing;
-  grazing.status = plan::PlanStatus::kOk;
-  grazing.waypoints = {near.start, near.goal};
-  grazing.length_m = 3.0;
+  const plan::PlanResult grazing = ok_answer({near.start, near.goal}, 3.0);
   EXPECT_EQ(check_answer(grazing, near, field, 0.5), "");
   EXPECT_NE(check_answer(grazing, near, field, 1.0), "");
 }
@@ -332,14 +330,7 @@ TEST(Runner, APlannerThatThrowsFailsItsQueriesNotTheSuite) {
 
 // Everything but the measured times.
 nlohmann::json without_times(const std::string& json_text) {
-  nlohmann::json j = nlohmann::json::parse(json_text);
-  j.erase("shard");
-  for (auto& row : j["rows"]) {
-    row.erase("median_ms");
-    row.erase("p90_ms");
-  }
-  for (auto& q : j["queries"]) q.erase("time_ms");
-  return j;
+  return test::suite_json_without_times(nlohmann::json::parse(json_text));
 }
 
 TEST(Runner, ResultsDoNotDependOnThreadsOrShards) {
