@@ -348,7 +348,11 @@ OmplSettings ompl_settings(OmplAlgorithm algorithm, const PlannerParams& params)
       break;
   }
   OmplSettings settings;
-  for (const auto& [name, value] : params) {
+  for (const auto& entry : params) {
+    // Named copies, not structured bindings: capturing a binding in a lambda is C++20, which
+    // Debian 12's clang 14 (clang-tidy's parser) does not implement.
+    const std::string& name = entry.first;
+    const double value = entry.second;
     if (std::find(accepted.begin(), accepted.end(), name) == accepted.end()) {
       throw Error(ErrorKind::kBadInput, std::string("planner '") + to_string(algorithm) +
                                             "' takes no parameter '" + name + "'");

@@ -217,7 +217,7 @@ Mission load_mission(const std::filesystem::path& path) {
 
 void check_mission_inside(const Mission& mission, const map::VoxelGrid& grid,
                           const std::string& source) {
-  const Eigen::Vector3d lo = grid.origin();
+  const Eigen::Vector3d& lo = grid.origin();
   const Eigen::Vector3d hi = lo + grid.size().cast<double>() * grid.resolution();
   const auto inside = [&](const Eigen::Vector3d& p) {
     return (p.array() >= lo.array()).all() && (p.array() < hi.array()).all();

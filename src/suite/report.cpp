@@ -360,14 +360,19 @@ std::string to_svg(const SuiteResult& result) {
     << ": planning time vs length ratio (" << dots.size() << " verified paths)</text>\n"
     << "<rect x=\"" << kLeft << "\" y=\"" << kTop << "\" width=\"" << plot_w << "\" height=\""
     << plot_h << "\" fill=\"none\" stroke=\"black\"/>\n";
-  for (double x = x0; x <= x1 + 1e-9; x += 1.0) {
+  // Integer counters: a float counter accumulates rounding and may skip or repeat the last line.
+  const int x_lines = static_cast<int>(std::floor(x1 - x0 + 1e-9));
+  for (int i = 0; i <= x_lines; ++i) {
+    const double x = x0 + i;
     s << "<line x1=\"" << px(x) << "\" y1=\"" << kTop << "\" x2=\"" << px(x) << "\" y2=\""
       << kTop + plot_h << "\" stroke=\"#ddd\"/>\n"
       << "<text x=\"" << px(x) << "\" y=\"" << kTop + plot_h + 16 << "\" text-anchor=\"middle\">"
       << std::setprecision(3) << std::pow(10.0, x) << std::setprecision(1) << "</text>\n";
   }
   const double y_step = (y1 - y0) > 1.0 ? 0.5 : 0.1;
-  for (double y = y0; y <= y1 + 1e-9; y += y_step) {
+  const int y_lines = static_cast<int>(std::floor((y1 - y0) / y_step + 1e-9));
+  for (int i = 0; i <= y_lines; ++i) {
+    const double y = y0 + i * y_step;
     s << "<line x1=\"" << kLeft << "\" y1=\"" << py(y) << "\" x2=\"" << kLeft + plot_w << "\" y2=\""
       << py(y) << "\" stroke=\"#ddd\"/>\n"
       << "<text x=\"" << kLeft - 6 << "\" y=\"" << py(y) + 4 << "\" text-anchor=\"end\">"
