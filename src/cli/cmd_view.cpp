@@ -67,9 +67,10 @@ Runner add_view_command(CLI::App& app) {
         view::write_view_file(args->output, loaded.grid, scene, viewer_dir(args->viewer), options);
     std::cout << "wrote " << args->output << ": " << stats.occupied.instances << " cubes (level "
               << stats.occupied.level << ")";
-    if (args->unknown)
+    if (args->unknown) {
       std::cout << ", " << stats.unknown.instances << " unknown (level " << stats.unknown.level
                 << ")";
+    }
     std::cout << ", " << stats.path_points << " path points, " << stats.trajectory_points
               << " trajectory samples, " << stats.flight_points << " flight samples, "
               << stats.bytes / 1024 << " KiB in " << static_cast<long>(milliseconds_since(start))

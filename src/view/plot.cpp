@@ -67,16 +67,18 @@ PlotStats write_flight_plot_svg(std::ostream& out, const FlightLog& log,
   std::vector<Panel> panels;
   {
     Panel p{"Position error", "m", {}};
-    if (log.has_setpoint)
+    if (log.has_setpoint) {
       p.series.push_back(
           {"position_error", "|position − set-point|", "#d62728", column([&](std::size_t i) {
              return (log.rows[i].position - log.rows[i].setpoint).norm();
            })});
-    if (log.has_estimate)
+    }
+    if (log.has_estimate) {
       p.series.push_back(
           {"estimate_error", "|estimate − position|", "#9467bd", column([&](std::size_t i) {
              return (log.rows[i].estimate - log.rows[i].position).norm();
            })});
+    }
     if (!p.series.empty()) panels.push_back(std::move(p));
   }
   panels.push_back(
@@ -131,11 +133,12 @@ PlotStats write_flight_plot_svg(std::ostream& out, const FlightLog& log,
     const Panel& panel = panels[p];
     const double y0 = top + p * (panel_h + gap);
     double lo = 0.0, hi = 0.0;
-    for (const Series& s : panel.series)
+    for (const Series& s : panel.series) {
       for (const double v : s.values) {
         lo = std::min(lo, v);
         hi = std::max(hi, v);
       }
+    }
     if (hi - lo < 1e-12) hi = lo + 1.0;
     const double v_step = tick_step(hi - lo, 4);
     lo = std::floor(lo / v_step) * v_step;
@@ -167,19 +170,22 @@ PlotStats write_flight_plot_svg(std::ostream& out, const FlightLog& log,
           << (k == 0 ? " s" : "") << "</text>\n";
     }
     // Waypoint switches mark the legs of the mission.
-    for (std::size_t i = 1; i < count; ++i)
-      if (log.rows[i].waypoint != log.rows[i - 1].waypoint && log.rows[i].waypoint >= 0)
+    for (std::size_t i = 1; i < count; ++i) {
+      if (log.rows[i].waypoint != log.rows[i - 1].waypoint && log.rows[i].waypoint >= 0) {
         svg << "<line class=\"waypoint\" x1=\"" << fixed(px(log.rows[i].t), 1) << "\" x2=\""
             << fixed(px(log.rows[i].t), 1) << "\" y1=\"" << fixed(y0, 1) << "\" y2=\""
             << fixed(y0 + panel_h, 1) << "\" stroke=\"#bbb\" stroke-dasharray=\"3,3\"/>\n";
+      }
+    }
     for (std::size_t s = 0; s < panel.series.size(); ++s) {
       const Series& series = panel.series[s];
       stats.series.push_back(series.id);
       svg << "<polyline id=\"series-" << series.id << "\" fill=\"none\" stroke=\"" << series.color
           << "\" stroke-width=\"1.2\" points=\"";
-      for (std::size_t k = 0; k < keep.size(); ++k)
+      for (std::size_t k = 0; k < keep.size(); ++k) {
         svg << (k ? " " : "") << fixed(px(log.rows[keep[k]].t), 2) << ','
             << fixed(py(series.values[k]), 2);
+      }
       svg << "\"/>\n";
       const double ly = y0 + 12 + s * 15;
       svg << "<line x1=\"" << fixed(left + plot_w + 10, 1) << "\" x2=\""

@@ -73,22 +73,25 @@ class CsvTable {
     while (std::getline(in_, text)) {
       ++line_;
       if (text.empty() || text == "\r") continue;
-      if (++rows_ > max_rows_)
+      if (++rows_ > max_rows_) {
         throw Error(ErrorKind::kResourceLimit,
                     source_ + ": more than " + std::to_string(max_rows_) + " rows");
+      }
       const auto cells = split_commas(text);
-      if (cells.size() != width_)
+      if (cells.size() != width_) {
         bad_input(
             source_, line_,
             "expected " + std::to_string(width_) + " cells, found " + std::to_string(cells.size()));
+      }
       for (std::size_t i = 0; i < width_; ++i) {
         double v = 0.0;
         const auto [end, error] =
             std::from_chars(cells[i].data(), cells[i].data() + cells[i].size(), v);
-        if (error != std::errc() || end != cells[i].data() + cells[i].size() || !std::isfinite(v))
+        if (error != std::errc() || end != cells[i].data() + cells[i].size() || !std::isfinite(v)) {
           bad_input(source_, line_,
                     "cell " + std::to_string(i + 1) + " ('" + std::string(cells[i]) +
                         "') is not a finite number");
+        }
         values_[i] = v;
       }
       return true;
@@ -114,10 +117,11 @@ class CsvTable {
 };
 
 void check_time_order(const CsvTable& table, double previous, double t, bool first) {
-  if (!first && t < previous)
+  if (!first && t < previous) {
     bad_input(
         table.source(), table.line(),
         "time goes backwards (" + std::to_string(t) + " after " + std::to_string(previous) + ")");
+  }
 }
 
 std::string format_number(double v, int decimals, const char* unit) {
@@ -274,9 +278,10 @@ FlightSummary summarize_flight(const FlightLog& log, const RotorPowerModel& mode
     if (i > 0) {
       const FlightLogRow& prev = log.rows[i - 1];
       s.track_length_m += (row.position - prev.position).norm();
-      if (!log.has_velocity && row.t > prev.t)
+      if (!log.has_velocity && row.t > prev.t) {
         s.max_speed_m_s =
             std::max(s.max_speed_m_s, (row.position - prev.position).norm() / (row.t - prev.t));
+      }
     }
     if (log.has_velocity) s.max_speed_m_s = std::max(s.max_speed_m_s, row.velocity.norm());
     if (log.has_setpoint) {
@@ -285,9 +290,10 @@ FlightSummary summarize_flight(const FlightLog& log, const RotorPowerModel& mode
       squared_error_sum += e * e;
       s.final_position_error_m = e;
     }
-    if (log.has_estimate)
+    if (log.has_estimate) {
       s.max_estimate_error_m =
           std::max(s.max_estimate_error_m, (row.estimate - row.position).norm());
+    }
   }
   if (log.has_setpoint)
     s.rms_position_error_m = std::sqrt(squared_error_sum / double(log.rows.size()));

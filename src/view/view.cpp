@@ -103,17 +103,20 @@ bool collect_cubes(const map::VoxelGrid& grid, map::VoxelState state, int level,
   std::vector<std::uint8_t> filled(static_cast<std::size_t>(nx * ny * nz), 0);
   const auto states = grid.states();
   std::int64_t linear = 0;
-  for (int z = 0; z < fine.z(); ++z)
-    for (int y = 0; y < fine.y(); ++y)
-      for (int x = 0; x < fine.x(); ++x, ++linear)
+  for (int z = 0; z < fine.z(); ++z) {
+    for (int y = 0; y < fine.y(); ++y) {
+      for (int x = 0; x < fine.x(); ++x, ++linear) {
         if (states[static_cast<std::size_t>(linear)] == state)
           filled[static_cast<std::size_t>(((z / level) * ny + y / level) * nx + x / level)] = 1;
+      }
+    }
+  }
   const auto is_filled = [&](std::int64_t x, std::int64_t y, std::int64_t z) {
     if (x < 0 || y < 0 || z < 0 || x >= nx || y >= ny || z >= nz) return false;
     return filled[static_cast<std::size_t>((z * ny + y) * nx + x)] != 0;
   };
-  for (std::int64_t z = 0; z < nz; ++z)
-    for (std::int64_t y = 0; y < ny; ++y)
+  for (std::int64_t z = 0; z < nz; ++z) {
+    for (std::int64_t y = 0; y < ny; ++y) {
       for (std::int64_t x = 0; x < nx; ++x) {
         if (!filled[static_cast<std::size_t>((z * ny + y) * nx + x)]) continue;
         if (hide_interior && is_filled(x - 1, y, z) && is_filled(x + 1, y, z) &&
@@ -124,6 +127,8 @@ bool collect_cubes(const map::VoxelGrid& grid, map::VoxelState state, int level,
         cubes.push_back({static_cast<std::uint16_t>(x), static_cast<std::uint16_t>(y),
                          static_cast<std::uint16_t>(z)});
       }
+    }
+  }
   return true;
 }
 
@@ -156,19 +161,22 @@ std::string fill_template(const std::string& text,
     const std::string key = text.substr(open + 2, close - open - 2);
     out.append(text, at, open - at);
     bool known = false;
-    for (std::size_t i = 0; i < values.size(); ++i)
+    for (std::size_t i = 0; i < values.size(); ++i) {
       if (values[i].first == key) {
         out += *values[i].second;
         used[i] = known = true;
       }
+    }
     if (!known) out.append(text, open, close + 2 - open);
     at = close + 2;
   }
   out.append(text, std::min(at, text.size()), std::string::npos);
-  for (std::size_t i = 0; i < values.size(); ++i)
-    if (!used[i])
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    if (!used[i]) {
       throw Error(ErrorKind::kBadInput,
                   "viewer template: missing placeholder {{" + values[i].first + "}}");
+    }
+  }
   return out;
 }
 
@@ -201,10 +209,11 @@ std::vector<Cube> visible_cubes(const map::VoxelGrid& grid, map::VoxelState stat
     throw Error(ErrorKind::kBadInput, "view: cube level must be in [1, 32768]");
   std::vector<Cube> cubes;
   if (!collect_cubes(grid, state, level, hide_interior,
-                     static_cast<std::size_t>(grid.voxel_count()), cubes))
+                     static_cast<std::size_t>(grid.voxel_count()), cubes)) {
     throw Error(
         ErrorKind::kResourceLimit,
         "view: the grid has more than 65535 cubes on an axis at level " + std::to_string(level));
+  }
   return cubes;
 }
 
@@ -231,9 +240,10 @@ ViewStats write_view_html(std::ostream& out, const map::VoxelGrid& grid, const V
   data["bounds_max"] = {grid.bounds_max().x(), grid.bounds_max().y(), grid.bounds_max().z()};
   data["occupied"] = layer_json(grid, map::VoxelState::kOccupied, options.hide_interior,
                                 options.max_voxel_instances, stats.occupied);
-  if (options.include_unknown)
+  if (options.include_unknown) {
     data["unknown"] = layer_json(grid, map::VoxelState::kUnknown, options.hide_interior,
                                  options.max_unknown_instances, stats.unknown);
+  }
 
   nlohmann::json path = nlohmann::json::array();
   for (const auto& p : scene.path) path.push_back({p.x(), p.y(), p.z()});
