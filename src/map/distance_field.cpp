@@ -4,10 +4,15 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <memory>
-#include <span>
+
+#ifdef __linux__
+#include <sys/mman.h>
+#endif
 
 namespace mavnav::map {
 namespace {
@@ -17,167 +22,197 @@ constexpr float kInf = std::numeric_limits<float>::infinity();
 // voxel centres carry rounding errors far below this).
 constexpr double kLatticeTolerance = 1e-9;
 
-struct LineWorkspace {
-  std::vector<int> site;           // parabola apex positions of the lower envelope
-  std::vector<double> site_value;  // and their offsets f(q)
-  std::vector<double> boundary;    // envelope boundaries z[k], z[k+1]
-  std::vector<float> in;
-  std::vector<float> out;
-  std::vector<float> block;
+// Lines along y or z are strided in memory: kBlock neighbouring lines (consecutive x) are copied
+// into an L1-resident tile one contiguous run of kBlock floats at a time (no gathers), transformed
+// there lane by lane, and copied back.
+constexpr int kBlock = 16;
+
+// Per-thread scratch of the strided passes, sized once for the longest axis so that no pass
+// allocates.
+struct PassScratch {
+  explicit PassScratch(int longest)
+      : site(static_cast<std::size_t>(longest) + 2),
+        apex_height(static_cast<std::size_t>(longest) + 2),
+        rise(static_cast<std::size_t>(longest) + 3),
+        run(static_cast<std::size_t>(longest) + 3),
+        tile(static_cast<std::size_t>(longest) * kBlock),
+        row_distance(static_cast<std::size_t>(longest)),
+        row_kernel(static_cast<std::size_t>(longest) + 2) {
+    row_kernel[0] = 0.0F;
+    for (int d = 1; d <= longest; ++d) row_kernel[d] = (float(d) - 0.5F) * (float(d) - 0.5F);
+  }
+  std::vector<double> site;         // parabola apex positions of the lower envelope
+  std::vector<double> apex_height;  // f(q) + q², reused by every intersection with the site
+  std::vector<double> rise;         // envelope boundaries z[k] = rise[k] / run[k], kept exact
+  std::vector<double> run;
+  std::vector<float> tile;        // kBlock neighbouring lines, one row of kBlock floats per q
+  std::vector<int> row_distance;  // the row pass's left-to-right distances
+  std::vector<float> row_kernel;  // (d − ½)² by d; the entry after the row's length is set to +inf
 };
 
-// One 1D pass of the cube distance transform: out[j] = min over sites q of g(j − q) + in[q], where
-// g(0) = 0 and g(n) = (|n| − ½)² otherwise (squared distance from a voxel centre to the cube n
-// voxels away along this axis). For q < j the kernel is the parabola (x − q)² at x = j − ½ and for
-// q > j at x = j + ½, so the envelope of parabolas is built once and read at half-integers; reading
-// a site at the "wrong" half-integer only overestimates, so the minimum of the three reads is
-// exact.
-void transform_line(int n, bool virtual_blocked_ends, LineWorkspace& ws) {
-  auto& site = ws.site;
-  auto& value = ws.site_value;
-  auto& z = ws.boundary;
-  site.resize(static_cast<std::size_t>(n) + 2);
-  value.resize(static_cast<std::size_t>(n) + 2);
-  z.resize(static_cast<std::size_t>(n) + 3);
+// One 1D pass of the cube distance transform, in place on line[0], line[stride], …:
+// out[j] = min over sites q of g(j − q) + in[q], where g(0) = 0 and g(n) = (|n| − ½)² otherwise
+// (squared distance from a voxel centre to the cube n voxels away along this axis). For q < j the
+// kernel is the parabola (x − q)² at x = j − ½ and for q > j at x = j + ½, so the envelope of
+// parabolas is built once and read at half-integers; reading a site at the "wrong" half-integer
+// only overestimates, so the minimum of the three reads is exact. All sums are of quarter-integers
+// far below 2⁵³, so the double arithmetic is exact and only the float store rounds.
+void transform_line(float* line, std::ptrdiff_t stride, int n, bool virtual_blocked_ends,
+                    PassScratch& ws) {
+  double* const site = ws.site.data();
+  double* const height = ws.apex_height.data();
+  double* const rise = ws.rise.data();
+  double* const run = ws.run.data();
   int k = -1;
-  const auto add_site = [&](int q, double fq) {
-    while (k >= 0) {
-      const double dq = q - site[k];
-      const double s = ((fq + double(q) * q) - (value[k] + double(site[k]) * site[k])) / (2.0 * dq);
-      if (s > z[k]) {
-        ++k;
-        site[k] = q;
-        value[k] = fq;
-        z[k] = s;
-        z[k + 1] = std::numeric_limits<double>::infinity();
-        return;
+  // The envelope boundary between sites k − 1 and k is z[k] = rise[k] / run[k] with run[k] > 0, a
+  // rational kept exact: the pop test and the reads compare by cross-multiplying (products stay
+  // far below 2⁵³), so the transform needs no division at all.
+  const auto add_site = [&](double q, double fq) {
+    const double hq = fq + q * q;
+    if (k >= 0) {
+      double candidate_run = 2.0 * (q - site[k]);
+      double candidate_rise = hq - height[k];
+      // Pop while the new parabola's intersection with site k is not beyond z[k].
+      while (k >= 1 && !(candidate_rise * run[k] > rise[k] * candidate_run)) {
+        --k;
+        candidate_run = 2.0 * (q - site[k]);
+        candidate_rise = hq - height[k];
       }
-      --k;
+      ++k;
+      rise[k] = candidate_rise;
+      run[k] = candidate_run;
+    } else {
+      k = 0;
     }
-    k = 0;
-    site[0] = q;
-    value[0] = fq;
-    z[0] = -std::numeric_limits<double>::infinity();
-    z[1] = std::numeric_limits<double>::infinity();
+    site[k] = q;
+    height[k] = hq;
   };
-  if (virtual_blocked_ends) add_site(-1, 0.0);
+  if (virtual_blocked_ends) add_site(-1.0, 0.0);
   for (int q = 0; q < n; ++q) {
-    if (ws.in[q] != kInf) add_site(q, ws.in[q]);
+    const float fq = line[q * stride];
+    if (fq != kInf) add_site(q, fq);
   }
   if (virtual_blocked_ends) add_site(n, 0.0);
-  if (k < 0) {
-    std::copy_n(ws.in.begin(), n, ws.out.begin());
-    return;
-  }
+  if (k < 0) return;  // nothing finite on the line: it stays +inf
+  rise[k + 1] = std::numeric_limits<double>::infinity();  // z = +inf: the last site never ends
+  run[k + 1] = 1.0;
   int e = 0;
-  double previous = 0.0;  // envelope at x = j − ½
-  for (int m = 0; m <= n; ++m) {
-    const double x = m - 0.5;
-    while (z[e + 1] < x) ++e;
-    const double dx = x - site[e];
-    const double env = dx * dx + value[e];
-    if (m > 0) {
-      const int j = m - 1;
-      ws.out[j] = static_cast<float>(std::min({double(ws.in[j]), previous, env}));
-    }
+  // Envelope reads at x = m − ½: the one at m = 0 only serves voxel 0.
+  while (rise[e + 1] < -0.5 * run[e + 1]) ++e;
+  // (x − s)² + f = x·(x − 2s) + h with h = f + s²: one multiply fewer, and exact like the rest.
+  double previous = -0.5 * (-0.5 - 2.0 * site[e]) + height[e];
+  double x = 0.5;
+  for (int m = 1; m <= n; ++m, x += 1.0) {
+    while (rise[e + 1] < x * run[e + 1]) ++e;
+    const double env = x * (x - 2.0 * site[e]) + height[e];
+    float& out = line[(m - 1) * stride];
+    out = static_cast<float>(std::min({double(out), previous, env}));
     previous = env;
   }
 }
 
-}  // namespace
-
-namespace {
-
-// First pass, along x: the distance to the nearest blocked voxel of the row, by two sweeps.
+// First pass, along x: the distance (in voxels) to the nearest blocked voxel of the row by two
+// integer sweeps, then the squared kernel from a table. `kernel` holds kernel[0] = 0,
+// kernel[d] = (d − ½)² for 1 ≤ d ≤ n and kernel[n + 1] = +inf (no blocked voxel on that side);
+// `left` is scratch for n ints.
 void row_pass(const VoxelState* row, int n, UnknownPolicy policy, bool blocked_outside,
-              float* out) {
-  constexpr int kNone = std::numeric_limits<int>::max() / 4;
-  int last = blocked_outside ? -1 : -kNone;
+              const float* kernel, int* left, float* out) {
+  const int none = n + 1;
+  // With a blocked outside the virtual voxel at −1 is 1 away from voxel 0.
+  int d = blocked_outside ? 0 : none;
   for (int j = 0; j < n; ++j) {
-    if (VoxelGrid::blocks(row[j], policy)) last = j;
-    const int d = j - last;
-    out[j] = d == 0 ? 0.0F : (d >= kNone / 2 ? kInf : (d - 0.5F) * (d - 0.5F));
+    d = VoxelGrid::blocks(row[j], policy) ? 0 : std::min(d + 1, none);
+    left[j] = d;
   }
-  last = blocked_outside ? n : n + kNone;
+  d = blocked_outside ? 0 : none;
   for (int j = n - 1; j >= 0; --j) {
-    if (out[j] == 0.0F) {
-      last = j;
-      continue;
-    }
-    const int d = last - j;
-    if (d < kNone / 2) out[j] = std::min(out[j], (d - 0.5F) * (d - 0.5F));
+    d = left[j] == 0 ? 0 : std::min(d + 1, none);
+    out[j] = kernel[std::min(d, left[j])];
   }
 }
 
-// Lines along y or z are strided in memory: they are processed kBlock neighbouring lines
-// (consecutive x) at a time, so every gather and scatter touches whole cache lines.
-constexpr int kBlock = 16;
+// sqrt(d2)·res rounded toward zero to float, so no stored clearance exceeds the true one.
+float metres_toward_zero(float d2, double res) {
+  const double d = std::sqrt(double(d2)) * res;
+  const auto f = static_cast<float>(d);
+  // f > d ≥ 0 makes f positive and finite: one ulp down is nextafter(f, 0).
+  return double(f) > d ? std::bit_cast<float>(std::bit_cast<std::uint32_t>(f) - 1U) : f;
+}
+
+// Transforms the `width` (≤ kBlock) lines of `len` samples starting at `base`, consecutive lines
+// 1 float apart and samples `step` floats apart.
+void transform_block(float* base, std::int64_t step, int len, int width, bool blocked_outside,
+                     bool to_metres, double res, PassScratch& ws) {
+  float* const tile = ws.tile.data();
+  for (int q = 0; q < len; ++q) std::copy_n(base + q * step, width, tile + q * kBlock);
+  for (int b = 0; b < width; ++b) transform_line(tile + b, kBlock, len, blocked_outside, ws);
+  for (int q = 0; q < len; ++q) {
+    const float* const row = tile + q * kBlock;
+    float* const dst = base + q * step;
+    if (to_metres) {
+      for (int b = 0; b < width; ++b) {
+        dst[b] = row[b] == kInf ? kInf : metres_toward_zero(row[b], res);
+      }
+    } else {
+      std::copy_n(row, width, dst);
+    }
+  }
+}
 
 // Fills `d2` (one float per voxel) with squared cube distances in voxel units, or, with
-// `metres`, with the clearance in metres rounded toward zero.
+// `metres`, with the clearance in metres rounded toward zero. Every line is transformed by the
+// same arithmetic whatever thread runs it, so the result does not depend on TBB's splitting.
 void cube_distance_transform(const VoxelGrid& grid, UnknownPolicy policy, bool blocked_outside,
                              bool metres, float* d2) {
   const Index3& n = grid.size();
   const double res = grid.resolution();
   const VoxelState* states = grid.states().data();
-  const std::int64_t rows = std::int64_t{n.y()} * n.z();
-  tbb::parallel_for(tbb::blocked_range<std::int64_t>(0, rows, 256), [&](const auto& range) {
-    for (std::int64_t r = range.begin(); r != range.end(); ++r) {
-      row_pass(states + r * n.x(), n.x(), policy, blocked_outside, d2 + r * n.x());
+  const std::int64_t plane = std::int64_t{n.x()} * n.y();
+  const int x_blocks = (n.x() + kBlock - 1) / kBlock;
+  tbb::enumerable_thread_specific<PassScratch> scratch([&] { return PassScratch(n.maxCoeff()); });
+  // Passes x and y one z-slice at a time, so the y pass reads the slice while it is in cache.
+  tbb::parallel_for(tbb::blocked_range<int>(0, n.z(), 1), [&](const auto& range) {
+    PassScratch& ws = scratch.local();
+    for (int z = range.begin(); z != range.end(); ++z) {
+      float* const slice = d2 + z * plane;
+      const VoxelState* const slice_states = states + z * plane;
+      float* const kernel = ws.row_kernel.data();
+      kernel[n.x() + 1] = kInf;
+      for (int y = 0; y < n.y(); ++y) {
+        row_pass(slice_states + std::int64_t{y} * n.x(), n.x(), policy, blocked_outside, kernel,
+                 ws.row_distance.data(), slice + std::int64_t{y} * n.x());
+      }
+      for (int block = 0; block < x_blocks; ++block) {
+        const int x0 = block * kBlock;
+        transform_block(slice + x0, n.x(), n.y(), std::min(kBlock, n.x() - x0), blocked_outside,
+                        false, res, ws);
+      }
     }
   });
-  tbb::enumerable_thread_specific<LineWorkspace> workspaces([&] {
-    LineWorkspace ws;
-    const int longest = n.maxCoeff();
-    ws.in.resize(longest);
-    ws.out.resize(longest);
-    ws.block.resize(static_cast<std::size_t>(longest) * kBlock);
-    return ws;
+  const std::int64_t columns = std::int64_t{x_blocks} * n.y();
+  tbb::parallel_for(tbb::blocked_range<std::int64_t>(0, columns, 8), [&](const auto& range) {
+    PassScratch& ws = scratch.local();
+    for (std::int64_t task = range.begin(); task != range.end(); ++task) {
+      const int x0 = static_cast<int>(task % x_blocks) * kBlock;
+      const std::int64_t y = task / x_blocks;
+      transform_block(d2 + x0 + y * n.x(), plane, n.z(), std::min(kBlock, n.x() - x0),
+                      blocked_outside, metres, res, ws);
+    }
   });
-  const std::int64_t plane = std::int64_t{n.x()} * n.y();
-  // Pass along axis 1 (y) or 2 (z); lines are independent, so the result does not depend on how
-  // TBB splits them.
-  const auto pass = [&](int axis) {
-    const std::int64_t step = axis == 1 ? n.x() : plane;
-    const int len = n[axis];
-    const int other = axis == 1 ? n.z() : n.y();
-    const std::int64_t other_stride = axis == 1 ? plane : n.x();
-    const int x_blocks = (n.x() + kBlock - 1) / kBlock;
-    const std::int64_t tasks = std::int64_t{x_blocks} * other;
-    tbb::parallel_for(tbb::blocked_range<std::int64_t>(0, tasks, 8), [&](const auto& range) {
-      LineWorkspace& ws = workspaces.local();
-      for (std::int64_t task = range.begin(); task != range.end(); ++task) {
-        const int x0 = static_cast<int>(task % x_blocks) * kBlock;
-        const int width = std::min(kBlock, n.x() - x0);
-        const std::int64_t base = x0 + (task / x_blocks) * other_stride;
-        for (int q = 0; q < len; ++q) {
-          const float* src = d2 + base + q * step;
-          for (int b = 0; b < width; ++b) ws.block[b * len + q] = src[b];
-        }
-        for (int b = 0; b < width; ++b) {
-          std::copy_n(ws.block.begin() + b * len, len, ws.in.begin());
-          transform_line(len, blocked_outside, ws);
-          std::copy_n(ws.out.begin(), len, ws.block.begin() + b * len);
-        }
-        if (metres && axis == 2) {
-          for (float& v : std::span(ws.block.data(), std::size_t(width) * len)) {
-            if (v == kInf) continue;
-            const double d = std::sqrt(double(v)) * res;
-            auto f = static_cast<float>(d);
-            // Round toward zero so no stored clearance exceeds the true one.
-            if (double(f) > d) f = std::nextafter(f, 0.0F);
-            v = f;
-          }
-        }
-        for (int q = 0; q < len; ++q) {
-          float* dst = d2 + base + q * step;
-          for (int b = 0; b < width; ++b) dst[b] = ws.block[b * len + q];
-        }
-      }
-    });
-  };
-  pass(1);
-  pass(2);
+}
+
+// Asks the kernel to back the 2 MiB-aligned interior of a fresh allocation with transparent huge
+// pages before anything touches it: first-touch page faults of 4 KiB pages were a large share of
+// the build. Advice only; without huge pages the field works the same.
+void advise_huge_pages([[maybe_unused]] float* data, [[maybe_unused]] std::int64_t count) {
+#ifdef MADV_HUGEPAGE
+  constexpr std::uintptr_t kHugePage = std::uintptr_t{2} << 20;
+  const auto begin = reinterpret_cast<std::uintptr_t>(data);
+  const std::uintptr_t end = begin + static_cast<std::uintptr_t>(count) * sizeof(float);
+  const std::uintptr_t lo = (begin + kHugePage - 1) & ~(kHugePage - 1);
+  const std::uintptr_t hi = end & ~(kHugePage - 1);
+  if (hi > lo) (void)madvise(reinterpret_cast<void*>(lo), hi - lo, MADV_HUGEPAGE);
+#endif
 }
 
 }  // namespace
@@ -194,6 +229,7 @@ DistanceField::DistanceField(const VoxelGrid& grid, UnknownPolicy policy)
       policy_(policy),
       count_(grid.voxel_count()),
       centre_(std::make_unique_for_overwrite<float[]>(static_cast<std::size_t>(count_))) {
+  advise_huge_pages(centre_.get(), count_);
   cube_distance_transform(grid, policy, policy == UnknownPolicy::kOccupied, true, centre_.get());
 }
 
