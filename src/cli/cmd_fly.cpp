@@ -310,6 +310,12 @@ Runner add_fly_command(CLI::App& app) {
   cmd->add_option("--accel-lead", args->flight.acceleration_lead_s,
                   "mavnav: feed the trajectory's acceleration this far ahead (s)")
       ->capture_default_str();
+  cmd->add_option("--terminal-warp", args->flight.terminal_time_constant_s,
+                  "mavnav: time constant U of the trajectory's terminal glide (s, 0 = off)")
+      ->capture_default_str();
+  cmd->add_option("--segment", args->flight.max_segment_length_m,
+                  "mavnav: longest minimum-snap piece (m)")
+      ->capture_default_str();
   cmd->add_flag("--no-emergency-stop", args->no_emergency_stop,
                 "Fly every pipeline without the emergency stop");
   cmd->add_flag("--emergency-stop", args->with_emergency_stop,
@@ -341,6 +347,14 @@ Runner add_fly_command(CLI::App& app) {
     if (!std::isfinite(args->flight.acceleration_lead_s) || args->flight.acceleration_lead_s < 0 ||
         args->flight.acceleration_lead_s > 1.0) {
       throw UsageError("--accel-lead: expected 0 to 1 s");
+    }
+    if (!std::isfinite(args->flight.terminal_time_constant_s) ||
+        args->flight.terminal_time_constant_s < 0 || args->flight.terminal_time_constant_s > 10.0) {
+      throw UsageError("--terminal-warp: expected 0 to 10 s");
+    }
+    if (!std::isfinite(args->flight.max_segment_length_m) ||
+        args->flight.max_segment_length_m < 0.1 || args->flight.max_segment_length_m > 1000.0) {
+      throw UsageError("--segment: expected 0.1 to 1000 m");
     }
     for (const double v :
          {args->flight.radius_m, args->flight.max_speed_m_s, args->flight.max_acceleration_m_s2}) {

@@ -50,6 +50,8 @@ Flight fly(const sim::Mission& mission, const MissionWorld& world, const FlightO
     p.max_speed_m_s = options.max_speed_m_s;
     p.max_acceleration_m_s2 = options.max_acceleration_m_s2;
     p.acceleration_lead_s = options.acceleration_lead_s;
+    p.terminal_time_constant_s = options.terminal_time_constant_s;
+    p.max_segment_length_m = options.max_segment_length_m;
     p.plan_budget_ms = 60'000.0;  // a backstop only: the expansion budget decides (determinism)
     planner = std::make_unique<MavnavPipeline>(world.planning(), p);
   } else if (options.pipeline == "classic") {

@@ -1,5 +1,6 @@
 #include "mavnav/pipeline/pipelines.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "mavnav/core/error.hpp"
@@ -7,6 +8,60 @@
 #include "mavnav/traj/min_snap.hpp"
 
 namespace mavnav::pipeline {
+
+TerminalWarp::TerminalWarp(double duration_s, double time_constant_s)
+    : duration_s_(duration_s), time_constant_s_(time_constant_s) {
+  if (!(duration_s >= 0.0) || !std::isfinite(duration_s) || !(time_constant_s >= 0.0) ||
+      !std::isfinite(time_constant_s)) {
+    throw Error(ErrorKind::kBadInput,
+                "terminal warp: duration and time constant must be finite, ≥ 0");
+  }
+  if (!enabled()) {
+    warped_duration_s_ = duration_s;
+    return;
+  }
+  // u = T − σ solves du/dt = −tanh(u/U): sinh(u/U) = sinh(T/U)·e^(−t/U). The reference holds its
+  // end once u < 1 µs (the remaining distance ∝ u⁴ is then far below a nanometre).
+  constexpr double kResidual = 1e-6;
+  warped_duration_s_ = time_constant_s * (log_sinh(duration_s / time_constant_s) -
+                                          std::log(std::sinh(kResidual / time_constant_s)));
+}
+
+double TerminalWarp::log_sinh(double x) {
+  // log(sinh x) without overflow for large x.
+  return x > 20.0 ? x - std::log(2.0) : std::log(std::sinh(x));
+}
+
+double TerminalWarp::clock(double t_s) const {
+  if (!enabled()) return std::clamp(t_s, 0.0, duration_s_);
+  const double u_over_c = duration_s_ / time_constant_s_;
+  const double log_s = log_sinh(u_over_c) - std::max(t_s, 0.0) / time_constant_s_;
+  // asinh(e^l) = l + log(1 + √(1 + e^(−2l))) for large l, which does not overflow.
+  const double x = log_s > 20.0 ? log_s + std::log(1.0 + std::sqrt(1.0 + std::exp(-2.0 * log_s)))
+                                : std::asinh(std::exp(log_s));
+  return std::clamp(duration_s_ - time_constant_s_ * x, 0.0, duration_s_);
+}
+
+sim::Setpoint TerminalWarp::setpoint(const traj::Trajectory& trajectory, double t_s) const {
+  const double sigma = clock(std::min(t_s, warped_duration_s_));
+  const traj::TrajectorySample s = trajectory.sample(sigma);
+  // σ' = tanh x, σ'' = −sech²x·tanh x/U, σ''' = tanh x·(sech⁴x − 2·sech²x·tanh²x)/U²,
+  // x = (T − σ)/U.
+  const double x = (duration_s_ - sigma) / time_constant_s_;
+  const double d1 = std::tanh(x);
+  const double sech2 = 1.0 - d1 * d1;
+  const double d2 = -sech2 * d1 / time_constant_s_;
+  const double d3 =
+      d1 * (sech2 * sech2 - 2.0 * sech2 * d1 * d1) / (time_constant_s_ * time_constant_s_);
+  sim::Setpoint sp;
+  sp.position = s.position;
+  sp.velocity = d1 * s.velocity;
+  sp.acceleration = d1 * d1 * s.acceleration + d2 * s.velocity;
+  sp.jerk = d1 * d1 * d1 * s.jerk + 3.0 * d1 * d2 * s.acceleration + d3 * s.velocity;
+  sp.yaw_rad = s.yaw_rad;
+  sp.yaw_rate_rad_s = d1 * s.yaw_rate_rad_s;
+  return sp;
+}
 
 MavnavPipeline::MavnavPipeline(const map::DistanceField& field, PipelineOptions options)
     : field_(field),
@@ -37,21 +92,30 @@ std::optional<sim::Leg> MavnavPipeline::plan_leg(const Eigen::Vector3d& from_est
   t.max_acceleration_m_s2 = options_.max_acceleration_m_s2;
   t.clearance_radius_m = options_.radius_m;
   t.vehicle = options_.vehicle;
+  t.max_segment_length_m = options_.max_segment_length_m;
   traj::TrajectoryResult fitted = traj::generate_trajectory(route, &field_, t);
   sim::Leg leg;
   if (fitted.ok()) {
     auto trajectory = std::make_shared<const traj::Trajectory>(std::move(fitted.trajectory));
     leg.mode = sim::Leg::Mode::kTrajectory;
-    leg.duration_s = trajectory->duration();
+    const TerminalWarp warp(trajectory->duration(), options_.terminal_time_constant_s);
+    leg.duration_s = warp.duration_s();
     const double lead = options_.acceleration_lead_s;
-    leg.reference = [trajectory, lead](double t_s) {
+    leg.reference = [trajectory, lead, warp](double t_s) {
+      if (warp.enabled()) return warp.setpoint(*trajectory, t_s);
       const traj::TrajectorySample s = trajectory->sample(t_s);
       sim::Setpoint sp;
       sp.position = s.position;
       sp.velocity = s.velocity;
-      sp.acceleration =
-          lead > 0.0 ? trajectory->sample(std::min(t_s + lead, trajectory->duration())).acceleration
-                     : s.acceleration;
+      if (lead > 0.0) {
+        const traj::TrajectorySample ahead =
+            trajectory->sample(std::min(t_s + lead, trajectory->duration()));
+        sp.acceleration = ahead.acceleration;
+        sp.jerk = ahead.jerk;
+      } else {
+        sp.acceleration = s.acceleration;
+        sp.jerk = s.jerk;
+      }
       sp.yaw_rad = s.yaw_rad;
       sp.yaw_rate_rad_s = s.yaw_rate_rad_s;
       return sp;

@@ -33,6 +33,10 @@ Setpoint MinimumJerkLine::at(double t_s) const {
   sp.position = from_ + s * delta_;
   sp.velocity = ds * delta_;
   sp.acceleration = dds * delta_;
+  if (t_s > 0.0 && t_s < duration_s_) {
+    sp.jerk =
+        60.0 * (1.0 - 6.0 * tau + 6.0 * t2) / (duration_s_ * duration_s_ * duration_s_) * delta_;
+  }
   sp.yaw_rad = yaw_rad_;
   return sp;
 }
@@ -62,6 +66,16 @@ ControlOutput LeeController::compute(const RigidBodyState& x, const Setpoint& sp
                            gains_.velocity.cwiseProduct(velocity_error)) /
                               mass_;
   a_cmd.z() += kGravity;
+  const Eigen::Matrix3d rotation = x.attitude.toRotationMatrix();
+  if (gains_.drag_feedforward && sp.velocity.squaredNorm() > 0.0) {
+    // Σω from the thrust this command needs (all rotors equal), k_d·Σω·v⊥b3 as in the dynamics.
+    const double per_rotor_sq =
+        mass_ * a_cmd.norm() / (vehicle_.rotor_count * vehicle_.thrust_coefficient);
+    const double drag_per_speed =
+        vehicle_.rotor_drag_coefficient * vehicle_.rotor_count * std::sqrt(per_rotor_sq) / mass_;
+    const Eigen::Vector3d b3 = rotation.col(2);
+    a_cmd += drag_per_speed * (sp.velocity - sp.velocity.dot(b3) * b3);
+  }
   // Tilt limit: keep the vertical part (at least a tenth of g), shrink the horizontal part.
   a_cmd.z() = std::max(a_cmd.z(), 0.1 * kGravity);
   const double horizontal = a_cmd.head<2>().norm();
@@ -69,7 +83,6 @@ ControlOutput LeeController::compute(const RigidBodyState& x, const Setpoint& sp
   if (horizontal > max_horizontal) a_cmd.head<2>() *= max_horizontal / horizontal;
   out.commanded_acceleration = a_cmd;
 
-  const Eigen::Matrix3d rotation = x.attitude.toRotationMatrix();
   const Eigen::Vector3d b3_desired = a_cmd.normalized();
   const Eigen::Vector3d b1_heading(std::cos(sp.yaw_rad), std::sin(sp.yaw_rad), 0.0);
   const Eigen::Vector3d b2_desired = b3_desired.cross(b1_heading).normalized();
@@ -80,8 +93,13 @@ ControlOutput LeeController::compute(const RigidBodyState& x, const Setpoint& sp
   const Eigen::Matrix3d error_matrix =
       0.5 * (desired.transpose() * rotation - rotation.transpose() * desired);
   const Eigen::Vector3d attitude_error(error_matrix(2, 1), error_matrix(0, 2), error_matrix(1, 0));
+  // Flatness: the desired thrust axis turns at ḃ3 = ȷ⊥/|a_cmd| (world), i.e. at b3 × ḃ3.
+  const Eigen::Vector3d jerk_perp = sp.jerk - sp.jerk.dot(b3_desired) * b3_desired;
+  const Eigen::Vector3d tilt_rate_world = b3_desired.cross(jerk_perp / a_cmd.norm());
   const Eigen::Vector3d rate_desired =
-      rotation.transpose() * desired * Eigen::Vector3d(0.0, 0.0, sp.yaw_rate_rad_s);
+      rotation.transpose() *
+      (tilt_rate_world + desired * Eigen::Vector3d(0.0, 0.0, sp.yaw_rate_rad_s));
+  out.desired_body_rate = rate_desired;
   const Eigen::Vector3d rate_error = x.body_rate - rate_desired;
   const Eigen::Vector3d angular_acceleration =
       -attitude_gain_.cwiseProduct(attitude_error) - rate_gain_.cwiseProduct(rate_error) +

@@ -697,9 +697,11 @@ TrajectoryResult generate_trajectory(const std::vector<Eigen::Vector3d>& waypoin
   std::vector<Eigen::Vector3d> points{path[0]};
   for (std::size_t i = 1; i < path.size(); ++i) {
     const double length = (path[i] - path[i - 1]).norm();
-    const int pieces =
-        static_cast<int>(std::min(1e5, std::ceil(length / options.max_segment_length_m - 1e-9)));
-    for (int p = 1; p <= std::max(pieces, 1); ++p) {
+    // At least one piece: a segment shorter than 1e-9 of the maximum length would round to 0.
+    const int pieces = std::max(
+        1,
+        static_cast<int>(std::min(1e5, std::ceil(length / options.max_segment_length_m - 1e-9))));
+    for (int p = 1; p <= pieces; ++p) {
       points.emplace_back(path[i - 1] +
                           (path[i] - path[i - 1]) * (static_cast<double>(p) / pieces));
     }

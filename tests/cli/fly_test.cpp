@@ -17,6 +17,13 @@ TEST(Fly, T41WithTheMavnavPipelineSettlesWithoutCollision) {
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_FALSE(j["collided"].get<bool>());
   for (const auto& w : j["waypoints"]) EXPECT_TRUE(w["settled"].get<bool>()) << w.dump();
+  // Issue 6: under 5 s per averaged leg (3.5 settling points), and not below the report's
+  // pipeline on the same seed.
+  EXPECT_EQ(j["points"]["settling"].get<double>(), 3.5) << j["points"].dump();
+  const auto c = test::run_cli("fly --task t4.1 --seed 2 --json --pipeline classic");
+  ASSERT_EQ(c.exit_code, 0) << c.out;
+  EXPECT_GE(j["points"]["total"].get<double>(),
+            nlohmann::json::parse(c.out)["points"]["total"].get<double>());
   std::ifstream in(log);
   std::string header;
   std::getline(in, header);
@@ -133,6 +140,8 @@ TEST(Fly, BadArgumentsExitTwo) {
   EXPECT_EQ(test::run_cli("fly --compare --tasks t9.9 --seeds 1").exit_code, 2);
   EXPECT_EQ(test::run_cli("fly --compare --task t4.1").exit_code, 2);
   EXPECT_EQ(test::run_cli("fly --task t4.1 --emergency-stop --no-emergency-stop").exit_code, 2);
+  EXPECT_EQ(test::run_cli("fly --task t4.1 --terminal-warp -1").exit_code, 2);
+  EXPECT_EQ(test::run_cli("fly --task t4.1 --segment 0").exit_code, 2);
 }
 
 }  // namespace

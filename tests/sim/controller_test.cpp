@@ -102,6 +102,65 @@ TEST(Controller, YawStepSettles) {
   EXPECT_LT((body.state().position - sp.position).norm(), 0.02);
 }
 
+TEST(Controller, JerkFeedForwardTurnsTheThrustAxis) {
+  // Level hover, jerk ȷ = (1, 0, 0) m/s³: flatness gives ḃ3 = ȷ⊥/g and ω = b3 × ḃ3 = (0, 1/g, 0).
+  const LeeController c{VehicleParams{}};
+  RigidBodyState s;
+  s.position = {0.0, 0.0, 2.0};
+  Setpoint sp;
+  sp.position = s.position;
+  sp.jerk = {1.0, 0.0, 0.0};
+  const auto out = c.compute(s, sp);
+  EXPECT_LT((out.desired_body_rate - Eigen::Vector3d(0.0, 1.0 / 9.81, 0.0)).norm(), 1e-3);
+  sp.jerk = Eigen::Vector3d::Zero();
+  EXPECT_LT(c.compute(s, sp).desired_body_rate.norm(), 1e-12);
+}
+
+TEST(Controller, DragFeedForwardCancelsTheRotorDrag) {
+  // Level, on the reference at 2 m/s along x: the command adds k_d·6·ω_h·v/m, ω_h the hover
+  // speed √(m·g/(6·k_f)).
+  const VehicleParams v;
+  const LeeController c(v);
+  RigidBodyState s;
+  s.position = {0.0, 0.0, 2.0};
+  s.velocity = {2.0, 0.0, 0.0};
+  Setpoint sp;
+  sp.position = s.position;
+  sp.velocity = s.velocity;
+  const double m = v.total_mass_kg();
+  const double hover = std::sqrt(m * 9.81 / (6 * v.thrust_coefficient));
+  const double expected = v.rotor_drag_coefficient * 6 * hover * 2.0 / m;
+  EXPECT_NEAR(c.compute(s, sp).commanded_acceleration.x(), expected, 1e-3 * expected);
+  LeeGains off;
+  off.drag_feedforward = false;
+  EXPECT_NEAR(LeeController(v, off).compute(s, sp).commanded_acceleration.x(), 0.0, 1e-12);
+
+  // Closed loop at a constant 5 m/s: without the feed-forward the position loop must hold the
+  // drag k_d·Σω·v ≈ 1.3 N itself, a lag of drag/k_p ≈ 0.2 m; with it the lag nearly vanishes.
+  const auto lag = [&](bool feedforward) {
+    LeeGains g;
+    g.drag_feedforward = feedforward;
+    const LeeController controller(v, g);
+    Multirotor body(v);
+    RigidBodyState start;
+    start.position = {0.0, 0.0, 5.0};
+    start.velocity = {5.0, 0.0, 0.0};
+    body.reset(start, false);
+    double t = 0.0;
+    for (int i = 0; i < 8000; ++i, t += 1e-3) {
+      Setpoint ref;
+      ref.position = {5.0 * t, 0.0, 5.0};
+      ref.velocity = {5.0, 0.0, 0.0};
+      body.step(controller.compute(body.state(), ref).rotor_speed_rad_s, Eigen::Vector3d::Zero(),
+                1e-3);
+    }
+    return 5.0 * t - body.state().position.x();
+  };
+  const double drag_n = v.rotor_drag_coefficient * 6 * hover * 5.0;
+  EXPECT_NEAR(lag(false), drag_n / LeeGains{}.position.x(), 0.3 * drag_n / LeeGains{}.position.x());
+  EXPECT_LT(std::abs(lag(true)), 0.02);
+}
+
 TEST(MinimumJerkLine, RestToRestWithPeakSpeedAtMidpoint) {
   const Eigen::Vector3d a(0, 0, 1), b(20, 0, 9);
   const double length = (b - a).norm();
@@ -130,6 +189,9 @@ TEST(MinimumJerkLine, VelocityIsTheDerivativeOfPosition) {
     EXPECT_LT((numeric - line.at(t).velocity).norm(), 1e-6);
     const Eigen::Vector3d accel = (line.at(t + h).velocity - line.at(t - h).velocity) / (2 * h);
     EXPECT_LT((accel - line.at(t).acceleration).norm(), 1e-5);
+    const Eigen::Vector3d jerk =
+        (line.at(t + h).acceleration - line.at(t - h).acceleration) / (2 * h);
+    EXPECT_LT((jerk - line.at(t).jerk).norm(), 1e-4);
   }
 }
 

@@ -323,6 +323,20 @@ TEST(GenerateTrajectory, DegenerateInputs) {
   EXPECT_THROW(generate_trajectory(plain, nullptr, o), Error);
 }
 
+TEST(GenerateTrajectory, SegmentFarShorterThanTheMaximumPieceLengthIsOnePiece) {
+  // 1 m against a 1e12 m maximum: length/max = 1e-12 rounds up to 0 pieces unless clamped to 1
+  // (it divided by 0 and produced NaN points).
+  TrajectoryOptions o;
+  o.max_segment_length_m = 1e12;
+  const Eigen::Vector3d a(0, 0, 1), b(1, 0, 1);
+  const TrajectoryResult r = generate_trajectory({a, b}, nullptr, o);
+  ASSERT_TRUE(r.ok()) << r.reason;
+  EXPECT_EQ(r.trajectory.segment_count(), 1);
+  EXPECT_LT((r.trajectory.sample(0.0).position - a).norm(), 1e-12);
+  EXPECT_LT((r.trajectory.sample(r.trajectory.duration()).position - b).norm(), 1e-12);
+  for (const auto& w : r.waypoints) EXPECT_TRUE(w.allFinite());
+}
+
 TEST(GenerateTrajectory, MovingStartKeepsItsVelocity) {
   TrajectoryOptions o;
   o.start_velocity = Eigen::Vector3d(1.0, 0.5, 0.0);

@@ -25,6 +25,9 @@ struct Setpoint {
   Eigen::Vector3d position = Eigen::Vector3d::Zero();      // world, m
   Eigen::Vector3d velocity = Eigen::Vector3d::Zero();      // world, m/s
   Eigen::Vector3d acceleration = Eigen::Vector3d::Zero();  // world, m/s²
+  // world, m/s³: turns the thrust axis ahead of the acceleration (flatness feed-forward of the
+  // body rate), so the attitude loop does not lag a fast trajectory.
+  Eigen::Vector3d jerk = Eigen::Vector3d::Zero();
   double yaw_rad = 0.0;
   double yaw_rate_rad_s = 0.0;
 };
@@ -57,12 +60,18 @@ struct LeeGains {
   Eigen::Vector3d attitude{3.0, 3.0, 0.035};
   Eigen::Vector3d angular_rate{0.52, 0.52, 0.025};
   double max_tilt_rad = 1.0471975511965976;  // 60°
+  // Cancels the rotor drag the reference velocity will meet (k_d·Σω·v⊥, in the rotor plane):
+  // at 8 m/s it is ≈ 1.4 m/s², which the position loop would otherwise absorb as a 0.35 m lag
+  // that unwinds into an overshoot when the trajectory stops.
+  bool drag_feedforward = true;
 };
 
 struct ControlOutput {
   RotorVector rotor_speed_rad_s = RotorVector::Zero();
   Eigen::Vector3d commanded_acceleration = Eigen::Vector3d::Zero();  // a_cmd, world
   double thrust_n = 0.0;
+  // Body rate the attitude loop tracks (body frame): jerk feed-forward plus yaw rate.
+  Eigen::Vector3d desired_body_rate = Eigen::Vector3d::Zero();
   bool saturated = false;
 };
 
