@@ -151,6 +151,7 @@ int run_compare(const FlyArgs& args, const CLI::App& cmd) {
   struct Ratio {
     std::string task;
     double energy, transit_energy, settling, points;
+    double points_first, points_second;  // shown instead of a ratio when the second scored 0
   };
   std::vector<Ratio> ratios;
   if (options.pipelines.size() >= 2) {
@@ -160,7 +161,7 @@ int run_compare(const FlyArgs& args, const CLI::App& cmd) {
       ratios.push_back({a.task, ratio(a.mean_energy_j, b.mean_energy_j),
                         ratio(a.mean_transit_energy_j, b.mean_transit_energy_j),
                         ratio(a.mean_total_settling_s, b.mean_total_settling_s),
-                        ratio(a.mean_points, b.mean_points)});
+                        ratio(a.mean_points, b.mean_points), a.mean_points, b.mean_points});
     }
   }
   if (args.json) {
@@ -207,7 +208,13 @@ int run_compare(const FlyArgs& args, const CLI::App& cmd) {
               << std::setprecision(2);
     for (const auto& r : ratios) {
       std::cout << "| " << r.task << " | " << r.energy << " | " << r.transit_energy << " | "
-                << r.settling << " | " << r.points << " |\n";
+                << r.settling << " | ";
+      if (std::isfinite(r.points)) {
+        std::cout << r.points;
+      } else {
+        std::cout << r.points_first << " vs " << r.points_second;
+      }
+      std::cout << " |\n";
     }
   }
   return kOk;
