@@ -3,7 +3,8 @@
 // - Moving AI 3D benchmark (Warframe maps, r = 0): per map and planner, CPU time per scenario
 //   (mean, median, p99; the thread's CPU clock, as the machine is shared), expansions per scenario
 //   and per second, scenarios whose length misses the published optimum (astar/jps; must be 0) and
-//   the time ratio to astar on the same scenarios.
+//   the time ratio to astar on the same scenarios (of the means, and the median and p99 of the
+//   per-query ratios).
 // - EuRoC power plant (data/euroc_power_plant_2015.bt, r = 0.5 m): 200 random connected queries
 //   (centre clearance ≥ r, one component, ≥ 10 m apart, SplitMix64 seed 2015), same counters.
 //
@@ -119,9 +120,14 @@ double thread_cpu_ms() {
   return double(t.tv_sec) * 1e3 + double(t.tv_nsec) * 1e-6;
 }
 
-// Milliseconds per query of astar, by data set, for the ratio counters of the planners after it.
+// Milliseconds per query of astar, by data set, for the ratio counters of the planners after it:
+// the mean, and each query's time (same query order).
 std::map<std::string, double>& astar_ms() {
   static std::map<std::string, double> ms;
+  return ms;
+}
+std::map<std::string, std::vector<double>>& astar_query_ms() {
+  static std::map<std::string, std::vector<double>> ms;
   return ms;
 }
 
@@ -195,8 +201,17 @@ void BM_Queries(benchmark::State& state, const std::string& set, const std::stri
   if (planner != "theta") state.counters["not_optimal"] = wrong;
   if (planner == "astar") {
     astar_ms()[set] = total_ms / n;
+    astar_query_ms()[set] = ms;
   } else if (astar_ms().count(set) != 0) {
     state.counters["time_vs_astar"] = (total_ms / n) / std::max(astar_ms()[set], 1e-12);
+    // Per query: this planner's time over astar's on the same query (median and p99).
+    const std::vector<double>& reference = astar_query_ms()[set];
+    if (reference.size() == ms.size()) {
+      std::vector<double> ratio(ms.size());
+      for (std::size_t i = 0; i < ms.size(); ++i) ratio[i] = ms[i] / std::max(reference[i], 1e-6);
+      state.counters["query_ratio_median"] = quantile(ratio, 0.5);
+      state.counters["query_ratio_p99"] = quantile(ratio, 0.99);
+    }
   }
 }
 

@@ -4,6 +4,7 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <memory>
@@ -16,6 +17,21 @@ constexpr float kInf = std::numeric_limits<float>::infinity();
 // Coordinates within this many voxels of a lattice plane count as on it (segments built from
 // voxel centres carry rounding errors far below this).
 constexpr double kLatticeTolerance = 1e-9;
+
+// floor(x) as an int, inline (std::floor and std::round are library calls on baseline x86-64,
+// and they dominated clearance()); x is clamped to ±1e9 first, far outside any grid.
+inline int floor_int(double x) {
+  x = std::clamp(x, -1.0e9, 1.0e9);
+  const int k = static_cast<int>(x);
+  return k - (x < double(k) ? 1 : 0);
+}
+// The integer nearest to x (ties either way) and whether x lies within kLatticeTolerance of it.
+inline int nearest_int(double x, bool& on_lattice) {
+  const int k = floor_int(x);
+  const int r = (x - double(k)) >= 0.5 ? k + 1 : k;
+  on_lattice = std::abs(x - double(r)) < kLatticeTolerance;
+  return r;
+}
 
 struct LineWorkspace {
   std::vector<int> site;           // parabola apex positions of the lower envelope
@@ -210,25 +226,55 @@ double DistanceField::lattice_clearance(const Index3& v) const {
 double DistanceField::piece_bound(const Eigen::Vector3d& u_start, const Eigen::Vector3d& u_end,
                                   const Index3& lo, const Eigen::Vector3i& width) const {
   const double res = grid_->resolution();
+  const Index3& n = grid_->size();
+  // The box's corners (1, 2, 4 or 8) and their clearances; a box inside the grid (the usual case)
+  // is read by strides, without the per-corner bounds checks of lattice_clearance.
+  std::array<Index3, 8> corner;
+  std::array<double, 8> e;
+  int count = 0;
+  const bool inside = lo.x() >= 0 && lo.y() >= 0 && lo.z() >= 0 && lo.x() + width.x() < n.x() &&
+                      lo.y() + width.y() < n.y() && lo.z() + width.z() < n.z();
+  const std::int64_t sy = n.x();
+  const std::int64_t sz = std::int64_t{n.x()} * n.y();
+  const std::int64_t base = inside ? grid_->linear_index(lo) : 0;
   double corner_min = std::numeric_limits<double>::infinity();
-  double lipschitz = 0.0;
   for (int dz = 0; dz <= width.z(); ++dz) {
     for (int dy = 0; dy <= width.y(); ++dy) {
       for (int dx = 0; dx <= width.x(); ++dx) {
         Index3 c = lo + Index3(dx, dy, dz);
-        if (policy_ == UnknownPolicy::kFree) {
-          c = c.cwiseMax(Index3::Zero()).cwiseMin(grid_->size() - Index3::Ones());
+        double ec;
+        if (inside) {
+          ec = centre_[base + dx + dy * sy + dz * sz];
+        } else {
+          if (policy_ == UnknownPolicy::kFree) {
+            c = c.cwiseMax(Index3::Zero()).cwiseMin(n - Index3::Ones());
+          }
+          ec = lattice_clearance(c);
         }
-        const double e = lattice_clearance(c);
-        corner_min = std::min(corner_min, e);
-        const Eigen::Vector3d cd = c.cast<double>();
-        // The distance from a corner is convex along the piece: largest at an end.
-        const double far = std::max((u_start - cd).norm(), (u_end - cd).norm()) * res;
-        lipschitz = std::max(lipschitz, e - far);
+        corner[count] = c;
+        e[count] = ec;
+        ++count;
+        corner_min = std::min(corner_min, ec);
       }
     }
   }
-  return std::max({0.0, corner_min, lipschitz});
+  // Bound (a) per corner: E(c) minus the farthest distance from c over the piece (the distance is
+  // convex along the piece, so largest at an end). A corner can only raise the bound when E(c)
+  // exceeds the best bound so far, so the square roots of the others are skipped (skipping a
+  // candidate only ever lowers a maximum of valid lower bounds, so this is exact or conservative).
+  double best = std::max(0.0, corner_min);
+  const bool point = u_start == u_end;
+  for (int i = 0; i < count; ++i) {
+    const double gain = e[i] - best;
+    if (!(gain > 0.0)) continue;
+    const Eigen::Vector3d cd = corner[i].cast<double>();
+    const double far2 = point ? (u_start - cd).squaredNorm()
+                              : std::max((u_start - cd).squaredNorm(), (u_end - cd).squaredNorm());
+    // Only a corner nearer than `gain` can raise the bound: no square root for the others.
+    if (far2 * (res * res) >= gain * gain) continue;
+    best = std::max(best, e[i] - std::sqrt(far2) * res);
+  }
+  return best;
 }
 
 double DistanceField::clearance(const Eigen::Vector3d& p) const {
@@ -237,14 +283,44 @@ double DistanceField::clearance(const Eigen::Vector3d& p) const {
   Index3 lo;
   Eigen::Vector3i width;
   for (int i = 0; i < 3; ++i) {
-    const double r = std::round(u[i]);
-    if (std::abs(u[i] - r) < kLatticeTolerance) {
-      lo[i] = static_cast<int>(std::clamp(r, -1.0e9, 1.0e9));
+    bool on_lattice = false;
+    const int r = nearest_int(u[i], on_lattice);
+    if (on_lattice) {
+      lo[i] = r;
       width[i] = 0;
     } else {
-      lo[i] = static_cast<int>(std::clamp(std::floor(u[i]), -1.0e9, 1.0e9));
+      lo[i] = floor_int(u[i]);
       width[i] = 1;
     }
+  }
+  const Index3& n = grid_->size();
+  if (width == Eigen::Vector3i::Ones() && lo.x() >= 0 && lo.y() >= 0 && lo.z() >= 0 &&
+      lo.x() + 1 < n.x() && lo.y() + 1 < n.y() && lo.z() + 1 < n.z()) {
+    // The common case (a point strictly inside a lattice box of the grid, as in sphere tracing):
+    // piece_bound for a point, with the squared corner distances assembled from per-axis terms.
+    const double res = grid_->resolution();
+    const std::int64_t sy = n.x();
+    const std::int64_t sz = std::int64_t{n.x()} * n.y();
+    const float* c = centre_.get() + grid_->linear_index(lo);
+    const std::array<double, 8> e = {c[0],  c[1],      c[sy],      c[sy + 1],
+                                     c[sz], c[sz + 1], c[sz + sy], c[sz + sy + 1]};
+    double corner_min = e[0];
+    for (int i = 1; i < 8; ++i) corner_min = std::min(corner_min, e[i]);
+    const Eigen::Vector3d f = u - lo.cast<double>();  // in [0, 1]³
+    const std::array<std::array<double, 2>, 3> axis = {
+        {{f.x() * f.x(), (1.0 - f.x()) * (1.0 - f.x())},
+         {f.y() * f.y(), (1.0 - f.y()) * (1.0 - f.y())},
+         {f.z() * f.z(), (1.0 - f.z()) * (1.0 - f.z())}}};
+    double best = std::max(0.0, corner_min);
+    const double res2 = res * res;
+    for (int i = 0; i < 8; ++i) {
+      const double gain = e[i] - best;
+      if (!(gain > 0.0)) continue;
+      const double d2 = axis[0][i & 1] + axis[1][(i >> 1) & 1] + axis[2][(i >> 2) & 1];
+      if (d2 * res2 >= gain * gain) continue;
+      best = std::max(best, e[i] - std::sqrt(d2) * res);
+    }
+    return best;
   }
   return piece_bound(u, u, lo, width);
 }
@@ -298,16 +374,16 @@ void DistanceField::walk_cells(const Eigen::Vector3d& a, const Eigen::Vector3d& 
     double t_next = 1.0;
     for (int i = 0; i < 3; ++i) {
       if (std::abs(d[i]) < 1e-12) {
-        const double r = std::round(u[i]);
-        const bool on_plane = std::abs(u[i] - r) < kLatticeTolerance;
-        lo[i] = static_cast<int>(on_plane ? r : std::floor(u[i]));
+        bool on_plane = false;
+        const int r = nearest_int(u[i], on_plane);
+        lo[i] = on_plane ? r : floor_int(u[i]);
         width[i] = on_plane ? 0 : 1;
       } else if (d[i] > 0) {
-        lo[i] = static_cast<int>(std::floor(u[i] + kLatticeTolerance));
+        lo[i] = floor_int(u[i] + kLatticeTolerance);
         width[i] = 1;
         t_next = std::min(t_next, (lo[i] + 1 - ua[i]) / d[i]);
       } else {
-        lo[i] = static_cast<int>(std::ceil(u[i] - kLatticeTolerance)) - 1;
+        lo[i] = -floor_int(-(u[i] - kLatticeTolerance)) - 1;
         width[i] = 1;
         t_next = std::min(t_next, (lo[i] - ua[i]) / d[i]);
       }
@@ -350,13 +426,25 @@ bool DistanceField::segment_clear(const Eigen::Vector3d& a_in, const Eigen::Vect
   // Radius 0 means "never touch a blocked cube": demand a clearance above zero.
   const double r = std::max(radius, 1e-9 * res);
   const double length = (b - a).norm();
-  if (length == 0.0) return clearance(a) >= r;
+  const double clear_a = clearance(a);
+  if (length == 0.0) return clear_a >= r;
+  const double clear_b = clearance(b);
+  // Two-sided Lipschitz bound: a point at distance t from a keeps at least
+  // max(clear_a − t, clear_b − (length − t)) ≥ (clear_a + clear_b − length) / 2, so one sum
+  // settles every segment whose ends are both well clear (the tolerance absorbs the rounding of
+  // the sum, ≈ 1e-16 relative).
+  const double slack = 1e-9 * res;
+  if (clear_a + clear_b - length >= 2.0 * r + slack) return true;
   const Eigen::Vector3d dir = (b - a) / length;
   const double min_step = 0.05 * res;
   double t = 0.0;
+  double clear_p = clear_a;
   while (t < length) {
     const Eigen::Vector3d p = a + t * dir;
-    const double margin = clearance(p) - r;
+    if (t > 0.0) clear_p = clearance(p);
+    // The same bound for the rest of the segment, p → b.
+    if (clear_p + clear_b - (length - t) >= 2.0 * r + slack) return true;
+    const double margin = clear_p - r;
     if (margin >= min_step) {
       // Clearance is 1-Lipschitz: every point within `margin` of p keeps clearance ≥ r.
       t += margin;
@@ -382,7 +470,7 @@ bool DistanceField::segment_clear(const Eigen::Vector3d& a_in, const Eigen::Vect
     if (failed) return false;
     t = t_resume;
   }
-  return clearance(b) >= r;
+  return clear_b >= r;
 }
 
 }  // namespace mavnav::map

@@ -1,6 +1,7 @@
 #include "mavnav/plan/grid_search.hpp"
 
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <chrono>
 #include <cmath>
@@ -15,6 +16,22 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kSameFRelative = 1e-12;
+// Open-list bucket width (voxels of f).
+constexpr double kBucketWidth = 0.015625;
+
+// octile_distance() (grid_moves.hpp) without branches: with a ≤ b ≤ c it is
+// √3·a + √2·(b − a) + (c − b) = (√3 − √2)·a + (√2 − 1)·b + c.
+inline double octile_heuristic(int dx, int dy, int dz) {
+  constexpr double kBodyMinusFace = kSqrt3 - kSqrt2;
+  constexpr double kFaceMinusAxis = kSqrt2 - 1.0;
+  const int a = std::abs(dx);
+  const int b = std::abs(dy);
+  const int c = std::abs(dz);
+  const int high = std::max(std::max(a, b), c);
+  const int low = std::min(std::min(a, b), c);
+  const int middle = a + b + c - high - low;
+  return kBodyMinusFace * low + kFaceMinusAxis * middle + high;
+}
 std::string metres(double v) {
   std::ostringstream s;
   s << std::fixed << std::setprecision(2) << v << " m";
@@ -273,20 +290,37 @@ PlanResult GridSearch::plan(const PlanRequest& request) {
   const std::int64_t start_node = query.start_node;
   const std::int64_t goal_node = query.goal_node;
   // A* with the octile heuristic.
-  const std::uint8_t* traversable = trav.traversable.data();
+  const std::uint8_t* const traversable = trav.traversable.data();
   const std::uint32_t seen =
       next_query_stamp(nodes_, static_cast<std::size_t>(stride_z_ * padded_size_.z()), query_);
   const std::uint32_t closed = query_ + 1;
+  // Raw pointers and local copies: the compiler then keeps them in registers across the record
+  // and heap stores of the inner loop.
+  NodeRecord* const records = &nodes_[0];
+  std::array<std::int64_t, 26> offset{};
+  std::array<double, 26> cost{};
+  std::array<int, 26> move_x{};
+  std::array<int, 26> move_y{};
+  std::array<int, 26> move_z{};
+  for (int m = 0; m < 26; ++m) {
+    offset[m] = moves_.offset[m];
+    cost[m] = moves_.cost[m];
+    move_x[m] = moves_.dir[m].x();
+    move_y[m] = moves_.dir[m].y();
+    move_z[m] = moves_.dir[m].z();
+  }
   const map::Index3 goal_v = unpadded(goal_node);
-  heap_.clear();
   same_f_.clear();
-  nodes_[start_node] = NodeRecord{0.0, seen, 0};
+  records[start_node] = NodeRecord{0.0, seen, 0};
   {
     const map::Index3 d = goal_v - unpadded(start_node);
-    heap_.push(
-        {octile_distance(d.x(), d.y(), d.z()), 0.0F, static_cast<std::uint32_t>(start_node)});
+    const double f_start = octile_heuristic(d.x(), d.y(), d.z());
+    heap_.reset(f_start, kBucketWidth);
+    heap_.push({f_start, 0.0F, static_cast<std::uint32_t>(start_node)});
   }
   bool found = false;
+  const std::int64_t max_expansions = request.budget.max_expansions;
+  std::int64_t expanded = 0;
   // Entries whose f is within rounding of the f last taken from the heap (the open list's
   // minimum; f never decreases along a path, the heuristic being consistent) skip the heap and go
   // on a LIFO stack that is expanded first: in open space most neighbours keep f, and the heap's
@@ -306,28 +340,37 @@ PlanResult GridSearch::plan(const PlanRequest& request) {
       break;
     }
     const std::int64_t node = top.node;
-    NodeRecord& current = nodes_[node];
+    NodeRecord& current = records[node];
     if (current.stamp == closed) continue;
     current.stamp = closed;
     if (node == goal_node) {
       found = true;
       break;
     }
-    if (budget_exceeded(query, request, ++result.stats.expanded, result)) return result;
+    // The budget is tested in full only every 1,024 expansions and at the expansion limit.
+    ++expanded;
+    if (expanded >= max_expansions || (expanded & 1023) == 0) {
+      if (budget_exceeded(query, request, expanded, result)) {
+        result.stats.expanded = expanded;
+        return result;
+      }
+    }
     const double g_here = current.g;
     const map::Index3 to_goal = goal_v - unpadded(node);
+    const int tx = to_goal.x();
+    const int ty = to_goal.y();
+    const int tz = to_goal.z();
     for (std::uint32_t rest = legal_moves(traversable, node, stride_y_, stride_z_); rest != 0;
          rest &= rest - 1) {
       const int m = std::countr_zero(rest);
-      const std::int64_t next = node + moves_.offset[m];
-      NodeRecord& neighbour = nodes_[next];
+      const std::int64_t next = node + offset[m];
+      NodeRecord& neighbour = records[next];
       if (neighbour.stamp == closed) continue;
-      const double g = g_here + moves_.cost[m];
+      const double g = g_here + cost[m];
       if (neighbour.stamp != seen || g < neighbour.g) {
-        neighbour = NodeRecord{g, seen, static_cast<std::uint8_t>(m)};
-        const map::Index3 d = to_goal - moves_.dir[m];
-        const HeapEntry entry{g + octile_distance(d.x(), d.y(), d.z()), static_cast<float>(g),
-                              static_cast<std::uint32_t>(next)};
+        neighbour = NodeRecord{g, seen, static_cast<std::uint32_t>(m)};
+        const HeapEntry entry{g + octile_heuristic(tx - move_x[m], ty - move_y[m], tz - move_z[m]),
+                              static_cast<float>(g), static_cast<std::uint32_t>(next)};
         if (entry.f <= same_f_bound) {
           same_f_.push_back(entry);
         } else {
@@ -336,14 +379,14 @@ PlanResult GridSearch::plan(const PlanRequest& request) {
       }
     }
   }
+  result.stats.expanded = expanded;
   if (!found) {
     // Unreachable despite equal labels cannot happen; kept as a safe answer rather than a loop.
     fail(query, PlanStatus::kNoPath, "the search space was exhausted", result);
     return result;
   }
   std::vector<std::int64_t> nodes;
-  for (std::int64_t node = goal_node; node != start_node;
-       node -= moves_.offset[nodes_[node].parent]) {
+  for (std::int64_t node = goal_node; node != start_node; node -= offset[records[node].parent]) {
     nodes.push_back(node);
   }
   nodes.push_back(start_node);

@@ -104,6 +104,31 @@ class FourAryHeap {
     }
     items_[i] = entry;
   }
+  // Replaces the heap's contents by `items` (left empty, with the heap's old storage: no
+  // allocation), heapified bottom-up in linear time.
+  void assign_from(std::vector<Entry>& items) {
+    items_.clear();
+    items_.swap(items);
+    const std::size_t n = items_.size();
+    if (n < 2) return;
+    for (std::size_t i = (n - 2) / 4 + 1; i-- > 0;) {
+      const Entry moving = items_[i];
+      std::size_t hole = i;
+      for (;;) {
+        const std::size_t first = 4 * hole + 1;
+        if (first >= n) break;
+        std::size_t best = first;
+        const std::size_t end = std::min(first + 4, n);
+        for (std::size_t c = first + 1; c < end; ++c) {
+          if (Before{}(items_[c], items_[best])) best = c;
+        }
+        if (!Before{}(items_[best], moving)) break;
+        items_[hole] = items_[best];
+        hole = best;
+      }
+      items_[hole] = moving;
+    }
+  }
   Entry pop() {
     const Entry top = items_.front();
     const Entry last = items_.back();
@@ -129,6 +154,68 @@ class FourAryHeap {
 
  private:
   std::vector<Entry> items_;
+};
+
+// The open list of `astar`: entries bucketed by key (f) in buckets of a fixed width, the lowest
+// non-empty bucket kept as a FourAryHeap and the others as plain vectors. A push into a later
+// bucket is an append and the heap holds only the entries within one bucket width of the
+// minimum, so its sift-downs are short; the pop order is still exact, since every entry of a
+// later bucket has a larger key than every entry of the heap (the bucket index is a monotone
+// function of the key). Keys must not fall below the key of the last pop by more than a bucket
+// (true for A* with a consistent heuristic, whose f never decreases; a smaller key is kept in
+// the heap, so order stays exact). Keys beyond kMaxBuckets widths share the last bucket.
+template <typename Entry, typename Before>
+class BucketedHeap {
+ public:
+  static constexpr std::size_t kMaxBuckets = std::size_t{1} << 16;
+
+  // Empties the queue for keys starting at `key_min`; keeps every vector's storage.
+  void reset(double key_min, double width) {
+    for (std::size_t b = current_; b <= highest_ && b < buckets_.size(); ++b) buckets_[b].clear();
+    heap_.clear();
+    base_ = key_min;
+    inverse_width_ = 1.0 / width;
+    current_ = 0;
+    highest_ = 0;
+    size_ = 0;
+  }
+  [[nodiscard]] bool empty() const { return size_ == 0; }
+  void push(const Entry& entry) {
+    ++size_;
+    const double x = (entry.f - base_) * inverse_width_;
+    // The last bucket takes every larger key; once it is the current one, all go to the heap.
+    const std::size_t b =
+        x >= double(current_ + 1)
+            ? (x < double(kMaxBuckets - 1) ? static_cast<std::size_t>(x) : kMaxBuckets - 1)
+            : current_;
+    if (b <= current_) {
+      heap_.push(entry);
+      return;
+    }
+    if (b >= buckets_.size()) buckets_.resize(b + 1);
+    buckets_[b].push_back(entry);
+    highest_ = std::max(highest_, b);
+  }
+  // Requires !empty().
+  Entry pop() {
+    if (heap_.empty()) {
+      do {
+        ++current_;
+      } while (buckets_[current_].empty());
+      heap_.assign_from(buckets_[current_]);
+    }
+    --size_;
+    return heap_.pop();
+  }
+
+ private:
+  FourAryHeap<Entry, Before> heap_;
+  std::vector<std::vector<Entry>> buckets_;
+  double base_ = 0.0;
+  double inverse_width_ = 1.0;
+  std::size_t current_ = 0;
+  std::size_t highest_ = 0;
+  std::size_t size_ = 0;
 };
 
 class GridSearch : public Planner {
@@ -181,11 +268,13 @@ class GridSearch : public Planner {
     }
   };
   // Everything the search reads or writes about a voxel, in one 16-byte record: one cache line
-  // touched per neighbour instead of three arrays.
+  // touched per neighbour instead of three arrays. The parent is 32 bits wide, not a byte: a
+  // byte store may alias anything, which made the compiler reload the move tables and the
+  // workspace pointers after every record write of the inner loop.
   struct NodeRecord {
     double g;
-    std::uint32_t stamp;  // 2·query: seen this query; 2·query + 1: closed
-    std::uint8_t parent;  // move index 0..25 into the node
+    std::uint32_t stamp;   // 2·query: seen this query; 2·query + 1: closed
+    std::uint32_t parent;  // move index 0..25 into the node
   };
   const map::DistanceField& field_;
   map::Index3 padded_size_;
@@ -195,7 +284,7 @@ class GridSearch : public Planner {
   // Search workspace, reused across queries.
   ZeroedBuffer<NodeRecord> nodes_;
   std::uint32_t query_ = 0;
-  FourAryHeap<HeapEntry, PopsFirst> heap_;
+  BucketedHeap<HeapEntry, PopsFirst> heap_;
   std::vector<HeapEntry> same_f_;  // entries with the f of the node being expanded (LIFO)
   GridMoves moves_;
 };

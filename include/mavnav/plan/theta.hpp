@@ -5,7 +5,10 @@
 // parent be any earlier node it can see, so paths bend only at obstacle corners. "Can see" is the
 // swept-sphere test on the distance field, field.segment_clear(parent centre, node centre, r),
 // never a 1-voxel ray march (which clips corners); the lazy variant checks it once per expansion
-// instead of once per generated neighbour.
+// instead of once per generated neighbour. Two exact shortcuts in front of it: a sum test on the
+// two centre clearances (E(a) + E(b) − |ab| ≥ 2r proves the whole segment by the 1-Lipschitz
+// bound), and each node remembers the last parent whose sight line failed, so the same link
+// proposed again after a fallback is not walked again.
 //
 // Same moves, safety radius, statuses, budgets and endpoint handling as GridSearch (whose
 // prepare/budget/fail steps it reuses): when line of sight fails, the node falls back to its best
@@ -45,8 +48,10 @@ class LazyThetaStar : public Planner {
   [[nodiscard]] std::string name() const override { return "theta"; }
   PlanResult plan(const PlanRequest& request) override;
 
-  // Line-of-sight tests done by the last query (for benchmarks).
+  // Line-of-sight tests done by the last query, and those of them answered by the remembered
+  // blocked parent instead of a test (for benchmarks).
   [[nodiscard]] std::int64_t last_sight_checks() const { return sight_checks_; }
+  [[nodiscard]] std::int64_t last_sight_repeats() const { return sight_repeats_; }
 
  private:
   struct HeapEntry {
@@ -63,13 +68,22 @@ class LazyThetaStar : public Planner {
     }
   };
   // The search state of one voxel in one record (one cache line per neighbour visited).
+  // Indices are 32-bit (GridSearch refuses grids of 2³² voxels or more).
   struct NodeRecord {
     double g;
-    std::int64_t parent;
+    std::uint32_t parent;
+    // The last parent whose sight line to this node failed (kNoNode: none this query). After a
+    // fallback, a later neighbour with that same parent proposes the same link again; the
+    // repeated test is then answered from here.
+    std::uint32_t blocked_parent;
     std::uint32_t stamp;    // 2·query: seen; 2·query + 1: closed
     std::uint8_t verified;  // parent link already proven clear
   };
+  static constexpr std::uint32_t kNoNode = 0xFFFFFFFFU;
   [[nodiscard]] Eigen::Vector3d centre(std::int64_t node) const;
+  // The swept-sphere test between two voxel centres (padded indices), with a cheap sufficient
+  // pre-test on their centre clearances first.
+  [[nodiscard]] bool line_of_sight(std::int64_t from, std::int64_t to, double radius) const;
 
   GridSearch grid_search_;
   ThetaHeuristic heuristic_;
@@ -80,8 +94,10 @@ class LazyThetaStar : public Planner {
   // Search workspace, reused across queries (stamped, never cleared per query).
   ZeroedBuffer<NodeRecord> nodes_;
   std::uint32_t query_ = 0;
-  FourAryHeap<HeapEntry, PopsFirst> heap_;
+  // A strict total order, so the bucketed heap pops exactly what a plain heap would.
+  BucketedHeap<HeapEntry, PopsFirst> heap_;
   std::int64_t sight_checks_ = 0;
+  std::int64_t sight_repeats_ = 0;
 };
 
 }  // namespace mavnav::plan
