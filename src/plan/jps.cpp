@@ -27,11 +27,24 @@
 // each voxel keeps a mask of all directions that reached it at its best g (within a rounding
 // tolerance) and is expanded once per direction. A* over these states with the octile heuristic
 // (consistent, because a jump's cost is the cost of its grid moves) then returns an optimal path.
+//
+// Straight rays as bit scans. Along +x from p, step s lands on p + s·x; the ray stops with nothing
+// at the first s where that voxel is blocked, and otherwise at the first s that is the goal, the
+// jump limit, or has a forced neighbour: for a ring row q (one of the eight rows beside the ray)
+// with perpendicular box B(q), all of B(q) free at step s and some of it blocked at step s − 1.
+// With one 8-byte load per row holding steps s0 … s0 + 56 (W, bit i ↔ step s0 + i), "free at s" is
+// W >> 1 and "free at s − 1" is W for bits i ↔ s = s0 + i + 1 (56 steps per load), so the rule is
+// a handful of ANDs, ORs and NOTs over nine words and the answer is the lowest set bit (blocked
+// wins a tie, as in the step-by-step ray, which tests the voxel before its ring). Negative
+// directions read the bits that end at p and take the highest bit instead. The padding layer is
+// blocked, so a ray leaves its row only through a blocked voxel and a goal bit found by position
+// difference is really on the row.
 #include "mavnav/plan/jps.hpp"
 
 #include <algorithm>
 #include <bit>
 #include <cmath>
+#include <cstring>
 #include <limits>
 
 #include "mavnav/core/error.hpp"
@@ -47,6 +60,34 @@ constexpr std::uint32_t kStepMask = (1U << kStepBits) - 1;
 // Costs are sums of 1, √2 and √3 added in different orders, so equal path costs can differ in the
 // last bits; anything closer than this (in voxels) is the same cost.
 constexpr double kTieVoxels = 1e-9;
+// Bit positions start one word in, so the loads of a negative ray near voxel 0 stay in the array.
+constexpr std::int64_t kBitBias = 64;
+// One unaligned 8-byte load holds 57 bits from any bit position; each decides kChunk steps (the
+// 57th bit is the "free at s − 1" partner of the last).
+constexpr int kChunk = 56;
+constexpr std::uint64_t kScanBits = (std::uint64_t{1} << kChunk) - 1;
+
+// Bits `pos` … `pos` + 56 of the array as bits 0 … 56 (the higher bits are garbage).
+inline std::uint64_t load_bits(const std::uint64_t* words, std::int64_t pos) {
+  std::uint64_t w = 0;
+  std::memcpy(&w, reinterpret_cast<const unsigned char*>(words) + (pos >> 3), sizeof(w));
+  return w >> (pos & 7);
+}
+
+// Steps s where a forced neighbour appears: `now` = ring rows free at s, `before` = free at s − 1
+// (both in ring order (u, v) = (−1,−1), (0,−1), (1,−1), (−1,0), (1,0), (−1,1), (0,1), (1,1)).
+inline std::uint64_t forced_steps(const std::array<std::uint64_t, 8>& now,
+                                  const std::array<std::uint64_t, 8>& before) {
+  // Face rows: their box is the row itself.
+  std::uint64_t forced =
+      (now[1] & ~before[1]) | (now[3] & ~before[3]) | (now[4] & ~before[4]) | (now[6] & ~before[6]);
+  // Edge rows: their box is the row and its two face neighbours.
+  forced |= (now[0] & now[1] & now[3]) & ~(before[0] & before[1] & before[3]);
+  forced |= (now[2] & now[1] & now[4]) & ~(before[2] & before[1] & before[4]);
+  forced |= (now[5] & now[3] & now[6]) & ~(before[5] & before[3] & before[6]);
+  forced |= (now[7] & now[4] & now[6]) & ~(before[7] & before[4] & before[6]);
+  return forced;
+}
 
 bool heap_after(double fa, double ga, std::int64_t na, std::uint32_t da, double fb, double gb,
                 std::int64_t nb, std::uint32_t db) {
@@ -59,11 +100,13 @@ bool heap_after(double fa, double ga, std::int64_t na, std::uint32_t da, double 
 
 }  // namespace
 
-JumpPointSearch::JumpPointSearch(const map::DistanceField& field, int max_jump_steps)
-    : grid_search_(field), max_jump_(max_jump_steps) {
-  if (max_jump_steps < 1) {
-    throw Error(ErrorKind::kBadInput, "jps: the jump limit must be at least 1 step, got " +
-                                          std::to_string(max_jump_steps));
+JumpPointSearch::JumpPointSearch(const map::DistanceField& field, int max_jump_steps,
+                                 int max_straight_steps)
+    : grid_search_(field), max_jump_(max_jump_steps), straight_limit_(max_straight_steps) {
+  if (max_jump_steps < 1 || max_straight_steps < 1) {
+    throw Error(ErrorKind::kBadInput, "jps: the jump limits must be at least 1 step, got " +
+                                          std::to_string(max_jump_steps) + " and " +
+                                          std::to_string(max_straight_steps));
   }
   const map::Index3 n = field.grid().size();
   if (n.maxCoeff() + 2 >= (1 << kStepBits)) {
@@ -75,6 +118,17 @@ JumpPointSearch::JumpPointSearch(const map::DistanceField& field, int max_jump_s
   stride_z_ = grid_search_.padded_index(map::Index3(0, 0, 1)) - origin;
   padded_count_ = stride_z_ * (n.z() + 2);
   const std::int64_t stride[3] = {1, stride_y_, stride_z_};
+  const std::int64_t padded[3] = {n.x() + 2, n.y() + 2, n.z() + 2};
+  for (int a = 0; a < 3; ++a) {
+    const int j = (a + 1) % 3;
+    const int k = (a + 2) % 3;
+    bit_stride_[a][a] = 1;
+    bit_stride_[a][j] = padded[a];
+    bit_stride_[a][k] = padded[a] * padded[j];
+  }
+  // Every layout is a bijection onto [0, padded_count); two spare words for the 8-byte loads that
+  // start near the end.
+  bit_words_ = (kBitBias + padded_count_ + 63) / 64 + 2;
   const auto offset_of = [&](const map::Index3& d) {
     return d.x() * stride[0] + d.y() * stride[1] + d.z() * stride[2];
   };
@@ -92,6 +146,10 @@ JumpPointSearch::JumpPointSearch(const map::DistanceField& field, int max_jump_s
         offset_[m] = offset_of(dir_[m]);
         level_[m] = std::abs(dx) + std::abs(dy) + std::abs(dz);
         cost_[m] = level_[m] == 1 ? 1.0 : (level_[m] == 2 ? kSqrt2 : kSqrt3);
+        for (int a = 0; a < 3; ++a) {
+          bit_offset_[a][m] =
+              dx * bit_stride_[a][0] + dy * bit_stride_[a][1] + dz * bit_stride_[a][2];
+        }
         ++m;
       }
     }
@@ -120,11 +178,13 @@ JumpPointSearch::JumpPointSearch(const map::DistanceField& field, int max_jump_s
       while (d[axis] == 0) ++axis;
       const int j = (axis + 1) % 3;
       const int k = (axis + 2) % 3;
+      axis_[m] = axis;
       int r = 0;
       for (int v = -1; v <= 1; ++v) {
         for (int u = -1; u <= 1; ++u) {
           if (u == 0 && v == 0) continue;
           ring_[m][r] = u * stride[j] + v * stride[k];
+          ring_bits_[m][r] = u * bit_stride_[axis][j] + v * bit_stride_[axis][k];
           map::Index3 q = map::Index3::Zero();
           q[j] = u;
           q[k] = v;
@@ -195,64 +255,113 @@ bool JumpPointSearch::face_forced_here(std::int64_t node, int move) const {
   return false;
 }
 
-std::int64_t JumpPointSearch::jump_straight(std::int64_t from, int move) const {
-  const std::int64_t step = offset_[move];
-  const auto& ring = ring_[move];
-  const auto& ring_box = ring_box_[move];
-  unsigned free_before = 0;
-  for (int r = 0; r < 8; ++r) free_before |= (traversable_[from + ring[r]] ? 1U : 0U) << r;
-  // Bounded: the padded border is not traversable, and a ray that runs max_jump_ steps stops
-  // there (a jump point that is not forced is always safe, just more work for the open list).
-  std::int64_t node = from + step;
-  for (int steps = 1;; ++steps, node += step) {
-    if (!traversable_[node]) return -1;
-    if (node == goal_node_ || steps >= max_jump_) return node;
-    unsigned free_here = 0;
-    for (int r = 0; r < 8; ++r) free_here |= (traversable_[node + ring[r]] ? 1U : 0U) << r;
-    const unsigned blocked_before = ~free_before & 0xFFU;
-    if ((blocked_before & free_here) != 0) {
+namespace {
+
+// The scan of one straight ray in one bit layout; returns the step count where the ray stops, or
+// −1 when it runs into a blocked voxel. `stop_step` (≥ 1) is the goal's step or the jump limit.
+template <bool kPositive>
+std::int64_t scan_ray(const std::uint64_t* bits, std::int64_t pos,
+                      const std::array<std::int64_t, 8>& ring, std::int64_t stop_step) {
+  std::array<std::uint64_t, 8> now{};
+  std::array<std::uint64_t, 8> before{};
+  // Bounded: every load either decides the ray or advances kChunk steps towards `stop_step`.
+  for (std::int64_t s0 = 0;; s0 += kChunk) {
+    std::uint64_t free_here = 0;
+    std::uint64_t stop = 0;
+    if constexpr (kPositive) {
+      // Bit i ↔ step s0 + i + 1.
+      const std::int64_t base = pos + s0;
+      free_here = load_bits(bits, base) >> 1;
+      if ((free_here & 1U) == 0) return -1;  // the common case in clutter: blocked at once
       for (int r = 0; r < 8; ++r) {
-        const unsigned box = ring_box[r];
-        if ((blocked_before & box) != 0 && (free_here & box) == box) return node;
+        const std::uint64_t w = load_bits(bits, base + ring[r]);
+        now[r] = w >> 1;
+        before[r] = w;
       }
+      const std::int64_t i = stop_step - s0 - 1;
+      if (i < kChunk) stop = std::uint64_t{1} << i;
+    } else {
+      // Bit i ↔ step s0 + kChunk − i.
+      const std::int64_t base = pos - s0 - kChunk;
+      free_here = load_bits(bits, base);
+      if ((free_here >> (kChunk - 1) & 1U) == 0) return -1;
+      for (int r = 0; r < 8; ++r) {
+        const std::uint64_t w = load_bits(bits, base + ring[r]);
+        now[r] = w;
+        before[r] = w >> 1;
+      }
+      const std::int64_t i = s0 + kChunk - stop_step;
+      if (i >= 0) stop = std::uint64_t{1} << i;
     }
-    free_before = free_here;
+    const std::uint64_t blocked = ~free_here & kScanBits;
+    stop = (stop | forced_steps(now, before)) & kScanBits;
+    if ((blocked | stop) == 0) continue;
+    // Index k of the first event, step s0 + 1 + k; blocked first on a tie.
+    int first_blocked = 64;
+    int first_stop = 64;
+    if constexpr (kPositive) {
+      if (blocked != 0) first_blocked = std::countr_zero(blocked);
+      if (stop != 0) first_stop = std::countr_zero(stop);
+    } else {
+      // Highest set bit h ↔ step s0 + kChunk − h, h = 63 − clz.
+      constexpr int kSkip = 64 - kChunk;
+      if (blocked != 0) first_blocked = std::countl_zero(blocked) - kSkip;
+      if (stop != 0) first_stop = std::countl_zero(stop) - kSkip;
+    }
+    if (first_blocked <= first_stop) return -1;
+    return s0 + 1 + first_stop;
   }
 }
 
-std::int64_t JumpPointSearch::jump_face(std::int64_t from, int move) const {
+}  // namespace
+
+std::int64_t JumpPointSearch::jump_straight(const Cursor& from, int move) const {
+  const int a = axis_[move];
+  const bool positive = dir_[move][a] > 0;
+  const std::int64_t pos = from.bit[a];
+  std::int64_t stop_step = straight_limit_;
+  const std::int64_t to_goal = positive ? goal_bit_[a] - pos : pos - goal_bit_[a];
+  if (to_goal >= 1 && to_goal < stop_step) stop_step = to_goal;
+  const std::int64_t steps = positive ? scan_ray<true>(bits_[a], pos, ring_bits_[move], stop_step)
+                                      : scan_ray<false>(bits_[a], pos, ring_bits_[move], stop_step);
+  return steps < 0 ? -1 : from.node + steps * offset_[move];
+}
+
+std::int64_t JumpPointSearch::jump_face(const Cursor& from, int move) const {
   const std::int64_t step = offset_[move];
   const std::int64_t side_a = box_[move][0];
   const std::int64_t side_b = box_[move][1];
   const int ray_a = sub_rays_[move][0];
   const int ray_b = sub_rays_[move][1];
-  std::int64_t previous = from;
-  for (int steps = 1;; ++steps, previous += step) {
-    const std::int64_t node = previous + step;
-    if (!traversable_[node] || !traversable_[previous + side_a] ||
+  Cursor here = from;
+  for (int steps = 1;; ++steps) {
+    const std::int64_t previous = here.node;
+    here.node += step;
+    if (!traversable_[here.node] || !traversable_[previous + side_a] ||
         !traversable_[previous + side_b]) {
       return -1;
     }
-    if (node == goal_node_ || steps >= max_jump_) return node;
-    if (face_forced_here(node, move)) return node;
-    if (jump_straight(node, ray_a) >= 0 || jump_straight(node, ray_b) >= 0) return node;
+    for (int a = 0; a < 3; ++a) here.bit[a] += bit_offset_[a][move];
+    if (here.node == goal_node_ || steps >= max_jump_) return here.node;
+    if (face_forced_here(here.node, move)) return here.node;
+    if (jump_straight(here, ray_a) >= 0 || jump_straight(here, ray_b) >= 0) return here.node;
   }
 }
 
-std::int64_t JumpPointSearch::jump_body(std::int64_t from, int move) const {
-  const std::int64_t step = offset_[move];
-  std::int64_t previous = from;
-  for (int steps = 1;; ++steps, previous += step) {
-    if (!move_allowed(previous, move)) return -1;
-    const std::int64_t node = previous + step;
-    if (node == goal_node_ || steps >= max_jump_) return node;
+std::int64_t JumpPointSearch::jump_body(const Cursor& from, int move) const {
+  Cursor here = from;
+  for (int steps = 1;; ++steps) {
+    if (!move_allowed(here.node, move)) return -1;
+    here.node += offset_[move];
+    for (int a = 0; a < 3; ++a) here.bit[a] += bit_offset_[a][move];
+    if (here.node == goal_node_ || steps >= max_jump_) return here.node;
     for (const int ray : sub_rays_[move]) {
-      if (jump(node, ray) >= 0) return node;
+      if (jump(here, ray) >= 0) return here.node;
     }
   }
 }
 
-std::int64_t JumpPointSearch::jump(std::int64_t from, int move) const {
+std::int64_t JumpPointSearch::jump(const Cursor& from, int move) const {
   switch (level_[move]) {
     case 1:
       return jump_straight(from, move);
@@ -261,6 +370,80 @@ std::int64_t JumpPointSearch::jump(std::int64_t from, int move) const {
     default:
       return jump_body(from, move);
   }
+}
+
+JumpPointSearch::Cursor JumpPointSearch::cursor_at(std::int64_t node) const {
+  const map::Index3 v = grid_search_.unpadded(node) + map::Index3::Ones();
+  Cursor c{node, {}};
+  for (int a = 0; a < 3; ++a) {
+    c.bit[a] = kBitBias + v.x() * bit_stride_[a][0] + v.y() * bit_stride_[a][1] +
+               v.z() * bit_stride_[a][2];
+  }
+  return c;
+}
+
+void JumpPointSearch::bind(const Traversability& traversability, std::int64_t goal_node) {
+  traversable_ = traversability.traversable.data();
+  std::unique_ptr<BitRows>& slot = bit_rows_[&traversability];
+  if (!slot) {
+    slot = std::make_unique<BitRows>();
+    const map::Index3 n = grid_search_.field().grid().size();
+    const std::int64_t px = n.x() + 2;
+    const std::int64_t py = n.y() + 2;
+    const std::int64_t pz = n.z() + 2;
+    for (int a = 0; a < 3; ++a) {
+      std::vector<std::uint64_t>& words = slot->bits[a];
+      words.assign(static_cast<std::size_t>(bit_words_), 0);
+      const auto& st = bit_stride_[a];
+      // Blocks of 64 x: the bytes are read once, in order, and the bits written to at most 64
+      // sequential streams (one per x), which keeps the transposed layouts cache-friendly.
+      for (std::int64_t x0 = 0; x0 < px; x0 += 64) {
+        const std::int64_t x1 = std::min(px, x0 + 64);
+        for (std::int64_t z = 0; z < pz; ++z) {
+          for (std::int64_t y = 0; y < py; ++y) {
+            const std::uint8_t* row = traversable_ + y * stride_y_ + z * stride_z_;
+            const std::int64_t yz = kBitBias + y * st[1] + z * st[2];
+            for (std::int64_t x = x0; x < x1; ++x) {
+              if (row[x] == 0) continue;
+              const std::int64_t pos = yz + x * st[0];
+              words[static_cast<std::size_t>(pos >> 6)] |= std::uint64_t{1} << (pos & 63);
+            }
+          }
+        }
+      }
+    }
+  }
+  for (int a = 0; a < 3; ++a) bits_[a] = slot->bits[a].data();
+  goal_node_ = goal_node;
+  goal_bit_ = cursor_at(goal_node).bit;
+}
+
+std::optional<map::Index3> JumpPointSearch::jump_from(double radius_m, const map::Index3& from,
+                                                      const map::Index3& direction,
+                                                      const map::Index3& goal) {
+  if (direction.cwiseAbs().maxCoeff() != 1) {
+    throw Error(ErrorKind::kBadInput,
+                "jps: a ray direction needs components in {-1, 0, 1}, "
+                "not all zero");
+  }
+  const map::VoxelGrid& grid = grid_search_.field().grid();
+  if (!std::isfinite(radius_m) || radius_m < 0.0) {
+    throw Error(ErrorKind::kBadInput, "jps: the radius must be a finite number >= 0");
+  }
+  if (!grid.contains(from) || !grid.contains(goal)) {
+    throw Error(ErrorKind::kBadInput, "jps: ray start or goal outside the grid");
+  }
+  const Traversability& t = grid_search_.traversability(radius_m);
+  const std::int64_t node = grid_search_.padded_index(from);
+  if (t.traversable[static_cast<std::size_t>(node)] == 0) {
+    throw Error(ErrorKind::kBadInput, "jps: the ray starts in a voxel that is not traversable");
+  }
+  bind(t, grid_search_.padded_index(goal));
+  int move = 0;
+  while (dir_[move] != direction) ++move;
+  const std::int64_t end = jump(cursor_at(node), move);
+  if (end < 0) return std::nullopt;
+  return grid_search_.unpadded(end);
 }
 
 std::uint32_t JumpPointSearch::successors(std::int64_t node, std::uint32_t arrivals) const {
@@ -297,9 +480,8 @@ PlanResult JumpPointSearch::plan(const PlanRequest& request) {
   const std::optional<GridSearch::PreparedQuery> prepared = grid_search_.prepare(request, result);
   if (!prepared) return result;
   const GridSearch::PreparedQuery& query = *prepared;
-  traversable_ = query.traversability->traversable.data();
+  bind(*query.traversability, query.goal_node);
   const std::int64_t start_node = query.start_node;
-  goal_node_ = query.goal_node;
 
   if (g_.size() != static_cast<std::size_t>(padded_count_)) {
     // Zeroed (calloc) arrays: stamp 0 marks every voxel unseen, and pages no search reaches are
@@ -347,9 +529,10 @@ PlanResult JumpPointSearch::plan(const PlanRequest& request) {
       return result;
     }
     const std::uint32_t moves = successors(top.node, top.directions);
+    const Cursor here = cursor_at(top.node);
     for (std::uint32_t rest = moves; rest != 0; rest &= rest - 1) {
       const int e = std::countr_zero(rest);
-      const std::int64_t next = jump(top.node, e);
+      const std::int64_t next = jump(here, e);
       if (next < 0) continue;
       const std::int64_t steps = (next - top.node) / offset_[e];
       const double g = top.g + static_cast<double>(steps) * cost_[e];

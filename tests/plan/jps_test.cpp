@@ -45,8 +45,9 @@ TEST(Jps, AgreesWithBruteForceDijkstraOnRandomMaps) {
         test::random_grid(Index3(13, 11, 9), occupied, 0.03, seed * 7 + 1, 0.5);
     const map::DistanceField field(grid, map::UnknownPolicy::kOccupied);
     JumpPointSearch planner(field);
-    JumpPointSearch unbounded(field, 1 << 30);
-    JumpPointSearch canonical(field, 1);  // every ray stops after one step
+    JumpPointSearch unbounded(field, 1 << 30, 1 << 30);
+    JumpPointSearch short_rays(field, 8, 8);  // the limits before the bit scans
+    JumpPointSearch canonical(field, 1, 1);   // every ray stops after one step
     map::SplitMix64 rng(seed * 131);
     for (int i = 0; i < 48; ++i) {
       const double r = (i % 3) * 0.3;
@@ -72,7 +73,7 @@ TEST(Jps, AgreesWithBruteForceDijkstraOnRandomMaps) {
           << "seed " << seed << " query " << i;
       if (s != t) expect_grid_path(field, r, got, expected);
       expect_verified(field, q, got);
-      for (JumpPointSearch* variant : {&unbounded, &canonical}) {
+      for (JumpPointSearch* variant : {&unbounded, &canonical, &short_rays}) {
         const PlanResult other = variant->plan(q);
         ASSERT_EQ(other.status, PlanStatus::kOk) << other.reason;
         EXPECT_NEAR(other.length_m, expected * grid.resolution(), 1e-9 * std::max(1.0, expected));
@@ -132,7 +133,7 @@ TEST(Jps, EmptySpaceIsOctileDistanceWithFewExpansions) {
   const map::VoxelGrid grid(Index3(40, 30, 20), 0.25, Eigen::Vector3d(-2.0, 1.0, 0.0),
                             map::VoxelState::kFree);
   const map::DistanceField field(grid, map::UnknownPolicy::kOccupied);
-  JumpPointSearch jps(field, 1 << 30);  // unbounded rays
+  JumpPointSearch jps(field, 1 << 30, 1 << 30);  // unbounded rays
   const Index3 s(2, 3, 4);
   const Index3 t(37, 20, 9);  // |d| = (35, 17, 5): 5 body, 12 face, 18 straight moves
   const PlanRequest q = centre_query(grid, s, t, 0.0);
@@ -198,6 +199,7 @@ TEST(Jps, StatusesAndBudgetsMatchGridSearch) {
   GridSearch astar(field);
   EXPECT_EQ(jps.name(), "jps");
   EXPECT_THROW(JumpPointSearch(field, 0), Error);
+  EXPECT_THROW(JumpPointSearch(field, 8, 0), Error);
   PlanRequest q;
   q.radius_m = 0.4;
   q.start = Eigen::Vector3d(1.0, 2.625, 1.375);
