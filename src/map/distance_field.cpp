@@ -227,7 +227,8 @@ void advise_huge_pages([[maybe_unused]] float* data, [[maybe_unused]] std::int64
   const std::uintptr_t end = begin + static_cast<std::uintptr_t>(count) * sizeof(float);
   const std::uintptr_t lo = (begin + kHugePage - 1) & ~(kHugePage - 1);
   const std::uintptr_t hi = end & ~(kHugePage - 1);
-  if (hi > lo) (void)madvise(reinterpret_cast<void*>(lo), hi - lo, MADV_HUGEPAGE);
+  // The aligned start as an offset into the allocation (no integer-to-pointer cast).
+  if (hi > lo) (void)madvise(reinterpret_cast<char*>(data) + (lo - begin), hi - lo, MADV_HUGEPAGE);
 #endif
 }
 

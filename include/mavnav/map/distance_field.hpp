@@ -13,9 +13,10 @@
 //   clearance(p) ≥ E(c) − |p − c| for every voxel centre c; (b) for p inside the box spanned by
 //   lattice-adjacent centres, clearance(p) ≥ min of E over the box's corners (along each axis the
 //   distance to an axis-aligned, lattice-aligned cube is minimised at an end of the interval).
-// - segment_clear(a, b, r): true only if every point of segment a→b has clearance ≥ r. Sphere
-//   tracing on bound (a) in open space, bound (b) cell by cell near obstacles; conservative, and
-//   exact for segments between lattice-adjacent centres (grid moves).
+// - segment_clear(a, b, r): true only if every point of segment a→b has clearance ≥ r. First the
+//   pre-test E(a) + E(b) − |ab| ≥ 2r (by (a), every point of the segment is then ≥ r from any
+//   obstacle), else sphere tracing on bound (a) in open space and bound (b) cell by cell near
+//   obstacles; conservative, and exact for segments between lattice-adjacent centres (grid moves).
 #pragma once
 
 #include <Eigen/Core>
