@@ -57,7 +57,7 @@ struct PassScratch {
     row_kernel[0] = 0.0F;
     for (int d = 1; d <= longest; ++d) row_kernel[d] = (float(d) - 0.5F) * (float(d) - 0.5F);
   }
-  std::vector<double> site;         // parabola apex positions of the lower envelope
+  std::vector<double> site;         // 2q of the parabola apexes q of the lower envelope
   std::vector<double> apex_height;  // f(q) + q², reused by every intersection with the site
   std::vector<double> rise;         // envelope boundaries z[k] = rise[k] / run[k], kept exact
   std::vector<double> run;
@@ -75,54 +75,70 @@ struct PassScratch {
 // far below 2⁵³, so the double arithmetic is exact and only the float store rounds.
 void transform_line(float* line, std::ptrdiff_t stride, int n, bool virtual_blocked_ends,
                     PassScratch& ws) {
-  double* const site = ws.site.data();
+  // Sites are kept as 2q (the run of an intersection is then one subtraction) and as
+  // h = f(q) + q², so that (x − q)² + f(q) = x·(x − 2q) + h.
+  double* const twice_site = ws.site.data();
   double* const height = ws.apex_height.data();
   double* const rise = ws.rise.data();
   double* const run = ws.run.data();
-  int k = -1;
   // The envelope boundary between sites k − 1 and k is z[k] = rise[k] / run[k] with run[k] > 0, a
   // rational kept exact: the pop test and the reads compare by cross-multiplying (products stay
-  // far below 2⁵³), so the transform needs no division at all.
-  const auto add_site = [&](double q, double fq) {
-    const double hq = fq + q * q;
-    if (k >= 0) {
-      double candidate_run = 2.0 * (q - site[k]);
-      double candidate_rise = hq - height[k];
-      // Pop while the new parabola's intersection with site k is not beyond z[k].
-      while (k >= 1 && !(candidate_rise * run[k] > rise[k] * candidate_run)) {
-        --k;
-        candidate_run = 2.0 * (q - site[k]);
-        candidate_rise = hq - height[k];
-      }
-      ++k;
-      rise[k] = candidate_rise;
-      run[k] = candidate_run;
-    } else {
-      k = 0;
+  // far below 2⁵³), so the transform needs no division (one per boundary for the reads was
+  // measured slower). Site 0 has the sentinel boundary −inf / 0, which every pop test passes
+  // (0 > −inf), so the pop loop needs no bounds check.
+  rise[0] = -std::numeric_limits<double>::infinity();
+  run[0] = 0.0;
+  int k = -1;
+  int q = 0;
+  if (virtual_blocked_ends) {
+    k = 0;
+    twice_site[0] = -2.0;
+    height[0] = 1.0;
+  } else {
+    while (q < n && line[q * stride] == kInf) ++q;
+    if (q == n) return;  // nothing finite on the line: it stays +inf
+    const double qd = q;
+    k = 0;
+    twice_site[0] = 2.0 * qd;
+    height[0] = double(line[q * stride]) + qd * qd;
+    ++q;
+  }
+  const auto add_site = [&](double qd, double fq) {
+    const double hq = fq + qd * qd;
+    const double q2 = 2.0 * qd;
+    double candidate_rise = hq - height[k];
+    double candidate_run = q2 - twice_site[k];
+    // Pop while the new parabola's intersection with site k is not beyond z[k].
+    while (!(candidate_rise * run[k] > rise[k] * candidate_run)) {
+      --k;
+      candidate_rise = hq - height[k];
+      candidate_run = q2 - twice_site[k];
     }
-    site[k] = q;
+    ++k;
+    rise[k] = candidate_rise;
+    run[k] = candidate_run;
+    twice_site[k] = q2;
     height[k] = hq;
   };
-  if (virtual_blocked_ends) add_site(-1.0, 0.0);
-  for (int q = 0; q < n; ++q) {
+  for (; q < n; ++q) {
     const float fq = line[q * stride];
     if (fq != kInf) add_site(q, fq);
   }
   if (virtual_blocked_ends) add_site(n, 0.0);
-  if (k < 0) return;  // nothing finite on the line: it stays +inf
   rise[k + 1] = std::numeric_limits<double>::infinity();  // z = +inf: the last site never ends
   run[k + 1] = 1.0;
   int e = 0;
   // Envelope reads at x = m − ½: the one at m = 0 only serves voxel 0.
   while (rise[e + 1] < -0.5 * run[e + 1]) ++e;
-  // (x − s)² + f = x·(x − 2s) + h with h = f + s²: one multiply fewer, and exact like the rest.
-  double previous = -0.5 * (-0.5 - 2.0 * site[e]) + height[e];
+  // Rounding to float is monotonic, so min(float(a), float(b)) = float(min(a, b)): the minimum
+  // can be taken after the conversion, in float.
+  float previous = static_cast<float>(-0.5 * (-0.5 - twice_site[e]) + height[e]);
   double x = 0.5;
   for (int m = 1; m <= n; ++m, x += 1.0) {
     while (rise[e + 1] < x * run[e + 1]) ++e;
-    const double env = x * (x - 2.0 * site[e]) + height[e];
+    const auto env = static_cast<float>(x * (x - twice_site[e]) + height[e]);
     float& out = line[(m - 1) * stride];
-    out = static_cast<float>(std::min({double(out), previous, env}));
+    out = std::min(out, std::min(previous, env));
     previous = env;
   }
 }
