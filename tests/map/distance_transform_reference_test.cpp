@@ -123,25 +123,24 @@ TEST_P(DistanceTransformReference, FieldIsBitIdenticalInMetres) {
 
 // Non-cubic sizes, sizes 1 along each axis, x not a multiple of the 16-lane block, empty and
 // nearly full grids.
-INSTANTIATE_TEST_SUITE_P(
-    RandomGrids, DistanceTransformReference,
-    ::testing::Values(ReferenceCase{Index3(1, 1, 1), 0.0, 0.0, 1},
-                      ReferenceCase{Index3(1, 1, 1), 1.0, 0.0, 2},
-                      ReferenceCase{Index3(1, 9, 6), 0.1, 0.05, 3},
-                      ReferenceCase{Index3(7, 1, 11), 0.1, 0.05, 4},
-                      ReferenceCase{Index3(13, 6, 1), 0.1, 0.05, 5},
-                      ReferenceCase{Index3(40, 1, 1), 0.05, 0.0, 6},
-                      ReferenceCase{Index3(1, 1, 40), 0.05, 0.0, 7},
-                      ReferenceCase{Index3(17, 5, 23), 0.02, 0.02, 8},
-                      ReferenceCase{Index3(33, 18, 9), 0.005, 0.01, 9},
-                      ReferenceCase{Index3(16, 16, 16), 0.0, 0.0, 10},
-                      ReferenceCase{Index3(20, 31, 12), 0.0005, 0.0, 11},
-                      ReferenceCase{Index3(9, 12, 14), 0.9, 0.05, 12},
-                      ReferenceCase{Index3(48, 40, 30), 0.001, 0.001, 13},
-                      // Long sparse lines: far from obstacles the windowed transform gives up and
-                      // the envelope transform takes the tile.
-                      ReferenceCase{Index3(300, 12, 10), 0.001, 0.0, 14},
-                      ReferenceCase{Index3(20, 150, 30), 0.0003, 0.0, 15}));
+INSTANTIATE_TEST_SUITE_P(RandomGrids, DistanceTransformReference,
+                         ::testing::Values(ReferenceCase{Index3(1, 1, 1), 0.0, 0.0, 1},
+                                           ReferenceCase{Index3(1, 1, 1), 1.0, 0.0, 2},
+                                           ReferenceCase{Index3(1, 9, 6), 0.1, 0.05, 3},
+                                           ReferenceCase{Index3(7, 1, 11), 0.1, 0.05, 4},
+                                           ReferenceCase{Index3(13, 6, 1), 0.1, 0.05, 5},
+                                           ReferenceCase{Index3(40, 1, 1), 0.05, 0.0, 6},
+                                           ReferenceCase{Index3(1, 1, 40), 0.05, 0.0, 7},
+                                           ReferenceCase{Index3(17, 5, 23), 0.02, 0.02, 8},
+                                           ReferenceCase{Index3(33, 18, 9), 0.005, 0.01, 9},
+                                           ReferenceCase{Index3(16, 16, 16), 0.0, 0.0, 10},
+                                           ReferenceCase{Index3(20, 31, 12), 0.0005, 0.0, 11},
+                                           ReferenceCase{Index3(9, 12, 14), 0.9, 0.05, 12},
+                                           ReferenceCase{Index3(48, 40, 30), 0.001, 0.001, 13},
+                                           // Long sparse lines: few envelope sites over long tiles,
+                                           // several tiles along x.
+                                           ReferenceCase{Index3(300, 12, 10), 0.001, 0.0, 14},
+                                           ReferenceCase{Index3(20, 150, 30), 0.0003, 0.0, 15}));
 
 }  // namespace
 }  // namespace mavnav::map
