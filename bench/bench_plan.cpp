@@ -24,6 +24,7 @@
 #include <string>
 #include <vector>
 
+#include "bench_support.hpp"
 #include "mavnav/map/distance_field.hpp"
 #include "mavnav/map/generate.hpp"
 #include "mavnav/map/map_io.hpp"
@@ -52,10 +53,7 @@ struct DataSet {
   std::vector<Query> queries;
 };
 
-int env_int(const char* name, int fallback) {
-  const char* v = std::getenv(name);
-  return v == nullptr ? fallback : std::max(1, std::atoi(v));
-}
+using mavnav::bench::env_int;
 
 // One data set in memory at a time (the large maps need a few GB with the planners' workspaces).
 DataSet* load_cached(const std::string& name, int every) {
@@ -72,28 +70,10 @@ DataSet* load_cached(const std::string& name, int every) {
     data->grid = std::make_unique<mavnav::map::VoxelGrid>(mavnav::map::load_map(path).grid);
     data->field = std::make_unique<mavnav::map::DistanceField>(
         *data->grid, mavnav::map::UnknownPolicy::kOccupied);
-    mavnav::plan::GridSearch helper(*data->field);
-    const auto& trav = helper.traversability(data->radius_m);
-    const mavnav::map::VoxelGrid& grid = *data->grid;
-    mavnav::map::SplitMix64 rng(2015);
     const int wanted = env_int("MAVNAV_BENCH_QUERIES", 200);
-    std::int32_t component = 0;
-    std::vector<mavnav::map::Index3> points;
-    for (int draw = 0; draw < 10'000'000 && static_cast<int>(points.size()) < 2 * wanted; ++draw) {
-      const mavnav::map::Index3 v(rng.integer(0, grid.size().x() - 1),
-                                  rng.integer(0, grid.size().y() - 1),
-                                  rng.integer(0, grid.size().z() - 1));
-      if (data->field->centre_clearance(v) < data->radius_m) continue;
-      const std::int32_t c = trav.component[helper.padded_index(v)];
-      if (c == 0 || (component != 0 && c != component)) continue;
-      if (points.size() % 2 == 1 && (grid.centre(v) - grid.centre(points.back())).norm() < 10.0) {
-        continue;
-      }
-      component = c;
-      points.push_back(v);
-    }
-    for (std::size_t i = 0; i + 1 < points.size(); i += 2) {
-      data->queries.push_back({grid.centre(points[i]), grid.centre(points[i + 1])});
+    for (const auto& [start, goal] :
+         mavnav::bench::draw_connected_queries(*data->field, data->radius_m, wanted)) {
+      data->queries.push_back({start, goal});
     }
   } else {
     const std::filesystem::path path =
