@@ -79,6 +79,31 @@ TEST(AstarOpenList, BucketedHeapKeysPastTheLastBucket) {
   check_interleaved(1e-6, 50.0, true, 13);
 }
 
+// Queries that together push more than kPushesBeforeRelease entries: the reset that gives the
+// storage back must leave a queue that still pops in exact order (sorted by an independent sort).
+TEST(AstarOpenList, BucketedHeapStaysExactAcrossAStorageRelease) {
+  using Heap = BucketedHeap<Item, Lower>;
+  const std::size_t per_query = Heap::kPushesBeforeRelease / 2 + 1;
+  map::SplitMix64 rng(17);
+  Heap heap;
+  for (int query = 0; query < 4; ++query) {  // the third reset releases
+    heap.reset(0.0, 1.0 / 64.0);
+    std::vector<Item> items;
+    items.reserve(per_query);
+    for (std::size_t i = 0; i < per_query; ++i) {
+      items.push_back({std::floor(rng.uniform() * 4096.0) / 64.0, static_cast<std::uint32_t>(i)});
+      heap.push(items.back());
+    }
+    std::sort(items.begin(), items.end(), Lower{});
+    for (const Item& expected : items) {
+      ASSERT_FALSE(heap.empty());
+      const Item got = heap.pop();
+      ASSERT_EQ(got.id, expected.id) << "query " << query;
+    }
+    EXPECT_TRUE(heap.empty());
+  }
+}
+
 TEST(AstarOpenList, FourAryHeapAssignFromHeapifies) {
   map::SplitMix64 rng(3);
   FourAryHeap<Item, Lower> heap;

@@ -91,6 +91,8 @@ template <typename Entry, typename Before>
 class FourAryHeap {
  public:
   void clear() { items_.clear(); }
+  // Empties the heap and gives its storage back.
+  void release() { std::vector<Entry>().swap(items_); }
   [[nodiscard]] bool empty() const { return items_.empty(); }
   [[nodiscard]] std::size_t size() const { return items_.size(); }
   void push(const Entry& entry) {
@@ -169,8 +171,21 @@ class BucketedHeap {
  public:
   static constexpr std::size_t kMaxBuckets = std::size_t{1} << 16;
 
-  // Empties the queue for keys starting at `key_min`; keeps every vector's storage.
+  // Entries pushed between two releases of all storage. Every vector's capacity is at most twice
+  // its largest size and every entry it ever held was pushed, so the storage kept stays below
+  // ≈ 2 × this many entries (64 MiB of 16-byte entries) however many queries reuse the queue;
+  // without it each of the 65,536 buckets kept its own peak, and 10,000 BC1 queries grew the
+  // process to 7 GB.
+  static constexpr std::size_t kPushesBeforeRelease = std::size_t{1} << 21;
+
+  // Empties the queue for keys starting at `key_min`; keeps the vectors' storage for the next
+  // query unless kPushesBeforeRelease entries went through it since the last release.
   void reset(double key_min, double width) {
+    if (pushes_ > kPushesBeforeRelease) {
+      std::vector<std::vector<Entry>>().swap(buckets_);
+      heap_.release();
+      pushes_ = 0;
+    }
     for (std::size_t b = current_; b <= highest_ && b < buckets_.size(); ++b) buckets_[b].clear();
     heap_.clear();
     base_ = key_min;
@@ -182,6 +197,7 @@ class BucketedHeap {
   [[nodiscard]] bool empty() const { return size_ == 0; }
   void push(const Entry& entry) {
     ++size_;
+    ++pushes_;
     const double x = (entry.f - base_) * inverse_width_;
     // The last bucket takes every larger key; once it is the current one, all go to the heap.
     const std::size_t b =
@@ -216,6 +232,7 @@ class BucketedHeap {
   std::size_t current_ = 0;
   std::size_t highest_ = 0;
   std::size_t size_ = 0;
+  std::size_t pushes_ = 0;
 };
 
 class GridSearch : public Planner {
