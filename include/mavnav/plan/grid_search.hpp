@@ -113,48 +113,35 @@ class FourAryHeap {
     items_.swap(items);
     const std::size_t n = items_.size();
     if (n < 2) return;
-    for (std::size_t i = (n - 2) / 4 + 1; i-- > 0;) {
-      const Entry moving = items_[i];
-      std::size_t hole = i;
-      for (;;) {
-        const std::size_t first = 4 * hole + 1;
-        if (first >= n) break;
-        std::size_t best = first;
-        const std::size_t end = std::min(first + 4, n);
-        for (std::size_t c = first + 1; c < end; ++c) {
-          if (Before{}(items_[c], items_[best])) best = c;
-        }
-        if (!Before{}(items_[best], moving)) break;
-        items_[hole] = items_[best];
-        hole = best;
-      }
-      items_[hole] = moving;
-    }
+    for (std::size_t i = (n - 2) / 4 + 1; i-- > 0;) sift_down(i, items_[i]);
   }
   Entry pop() {
     const Entry top = items_.front();
     const Entry last = items_.back();
     items_.pop_back();
+    if (!items_.empty()) sift_down(0, last);
+    return top;
+  }
+
+ private:
+  // Moves `moving` down from `hole` until no child of its slot comes before it, then stores it.
+  void sift_down(std::size_t hole, const Entry moving) {
     const std::size_t n = items_.size();
-    if (n == 0) return top;
-    std::size_t i = 0;
     for (;;) {
-      const std::size_t first = 4 * i + 1;
+      const std::size_t first = 4 * hole + 1;
       if (first >= n) break;
       std::size_t best = first;
       const std::size_t end = std::min(first + 4, n);
       for (std::size_t c = first + 1; c < end; ++c) {
         if (Before{}(items_[c], items_[best])) best = c;
       }
-      if (!Before{}(items_[best], last)) break;
-      items_[i] = items_[best];
-      i = best;
+      if (!Before{}(items_[best], moving)) break;
+      items_[hole] = items_[best];
+      hole = best;
     }
-    items_[i] = last;
-    return top;
+    items_[hole] = moving;
   }
 
- private:
   std::vector<Entry> items_;
 };
 
