@@ -19,12 +19,14 @@
 // central quarter in x and y (all of z; 731 × 418 × 139 = 42.6 M voxels), as does mavnav for the
 // comparison: dynamicEDT3D took 46–63 s of CPU there (120–160 s wall, shared machine), so the
 // whole map (4× the voxels) would take minutes per run and ~5 GB (it keeps ~30 bytes per voxel:
-// 256 MB peak for the 8 M-voxel power plant, /usr/bin/time -v).
+// 256 MB peak for the 8 M-voxel power plant, /usr/bin/time -v). MAVNAV_BENCH_WHOLE_CAMPUS=1
+// registers dynamicEDT3D on the whole campus too.
 #include <benchmark/benchmark.h>
 #include <sys/resource.h>
 #include <tbb/task_arena.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <limits>
 #include <map>
@@ -220,7 +222,8 @@ void register_all() {
           ->Iterations(big ? 3 : 10);
     }
 #ifdef MAVNAV_HAVE_DYNAMICEDT3D
-    if (map == kCampus) continue;  // whole campus: see the header comment
+    // Whole campus: see the header comment; MAVNAV_BENCH_WHOLE_CAMPUS=1 runs it anyway.
+    if (map == kCampus && std::getenv("MAVNAV_BENCH_WHOLE_CAMPUS") == nullptr) continue;
     for (const double max_dist : {2.0, 4.0}) {
       benchmark::RegisterBenchmark(
           ("dynamicEDT3D/" + map + "/max" + std::to_string(int(max_dist)) + "m").c_str(),
