@@ -3,7 +3,9 @@
 //
 // mavnav runs in a TBB arena of 1 and of 2 threads; dynamicEDT3D is single-threaded. Besides wall
 // time, each benchmark reports cpu_ms: process CPU time (all threads) per build, steadier than
-// wall time on a shared machine.
+// wall time on a shared machine, and min_ms, the fastest build of the run. `mavnav_edt` takes the
+// kernel the CPU supports (the AVX-512 lockstep one where available), `mavnav_edt_portable` forces
+// the portable per-line kernel, so one run compares the two under the same load.
 //
 // Exactness on 200 deterministic sample voxels, against exact brute force (an expanding-box search
 // over the grid's blocked voxels, done here, independent of both transforms):
@@ -24,6 +26,7 @@
 #include <sys/resource.h>
 #include <tbb/task_arena.h>
 
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <limits>
@@ -35,6 +38,8 @@
 #include "mavnav/map/distance_field.hpp"
 #include "mavnav/map/generate.hpp"
 #include "mavnav/map/map_io.hpp"
+// Private to the library: the switch between the transform kernels.
+#include "../src/map/distance_transform_simd.hpp"
 
 #ifdef MAVNAV_HAVE_DYNAMICEDT3D
 #include <dynamicEDT3D/dynamicEDT3D.h>
@@ -132,23 +137,31 @@ Reference brute_force(const VoxelGrid& grid, const Index3& v, double cap) {
   }
 }
 
-void BM_MavnavEdt(benchmark::State& state, const std::string& name, int threads) {
+void BM_MavnavEdt(benchmark::State& state, const std::string& name, int threads, bool portable) {
   const VoxelGrid* grid = load_cached(name);
   if (grid == nullptr) {
     state.SkipWithError("map not found in ../shared/data");
     return;
   }
+  mavnav::map::detail::force_portable_transform(portable);
   tbb::task_arena arena(threads);
   std::unique_ptr<mavnav::map::DistanceField> field;
   const double cpu_start = process_cpu_seconds();
+  double fastest = std::numeric_limits<double>::infinity();
   for (auto _ : state) {
     field.reset();  // the previous field's memory is not reused: every build starts cold
+    const auto start = std::chrono::steady_clock::now();
     arena.execute([&] {
       field = std::make_unique<mavnav::map::DistanceField>(*grid, UnknownPolicy::kOccupied);
     });
     benchmark::DoNotOptimize(field->centre_clearances().data());
+    fastest = std::min(
+        fastest, std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+                     .count());
   }
+  mavnav::map::detail::force_portable_transform(false);
   state.counters["cpu_ms"] = 1e3 * (process_cpu_seconds() - cpu_start) / double(state.iterations());
+  state.counters["min_ms"] = fastest;
   state.counters["threads"] = threads;
   state.counters["voxels"] = double(grid->voxel_count());
   state.counters["Mvoxels/s"] = benchmark::Counter(double(grid->voxel_count()) * 1e-6,
@@ -211,13 +224,17 @@ void register_all() {
                                          kCampus};
   for (const std::string& map : maps) {
     const bool big = map.find("campus") != std::string::npos;
-    for (const int threads : {1, 2}) {
-      benchmark::RegisterBenchmark(
-          ("mavnav_edt/" + map + "/threads:" + std::to_string(threads)).c_str(), BM_MavnavEdt, map,
-          threads)
-          ->Unit(benchmark::kMillisecond)
-          ->UseRealTime()
-          ->Iterations(big ? 3 : 10);
+    for (const bool portable : {false, true}) {
+      for (const int threads : {1, 2}) {
+        benchmark::RegisterBenchmark(
+            (std::string(portable ? "mavnav_edt_portable/" : "mavnav_edt/") + map +
+             "/threads:" + std::to_string(threads))
+                .c_str(),
+            BM_MavnavEdt, map, threads, portable)
+            ->Unit(benchmark::kMillisecond)
+            ->UseRealTime()
+            ->Iterations(big ? 3 : 10);
+      }
     }
 #ifdef MAVNAV_HAVE_DYNAMICEDT3D
     if (map == kCampus) continue;  // whole campus: see the header comment

@@ -11,6 +11,8 @@
 #include <limits>
 #include <memory>
 
+#include "distance_transform_simd.hpp"
+
 #ifdef __linux__
 #include <sys/mman.h>
 #endif
@@ -53,7 +55,8 @@ struct PassScratch {
         run(static_cast<std::size_t>(longest) + 3),
         tile(static_cast<std::size_t>(longest) * kBlock),
         row_distance(static_cast<std::size_t>(longest)),
-        row_kernel(static_cast<std::size_t>(longest) + 2) {
+        row_kernel(static_cast<std::size_t>(longest) + 2),
+        lane_stack(static_cast<std::size_t>(detail::avx512_stack_entries(longest))) {
     row_kernel[0] = 0.0F;
     for (int d = 1; d <= longest; ++d) row_kernel[d] = (float(d) - 0.5F) * (float(d) - 0.5F);
   }
@@ -64,6 +67,7 @@ struct PassScratch {
   std::vector<float> tile;        // kBlock neighbouring lines, one row of kBlock floats per q
   std::vector<int> row_distance;  // the row pass's left-to-right distances
   std::vector<float> row_kernel;  // (d − ½)² by d; the entry after the row's length is set to +inf
+  std::vector<std::int64_t> lane_stack;  // the AVX-512 kernel's per-lane envelope stacks
 };
 
 // One 1D pass of the cube distance transform, in place on line[0], line[stride], …:
@@ -147,8 +151,24 @@ void transform_line(float* line, std::ptrdiff_t stride, int n, bool virtual_bloc
 // integer sweeps, then the squared kernel from a table. `kernel` holds kernel[0] = 0,
 // kernel[d] = (d − ½)² for 1 ≤ d ≤ n and kernel[n + 1] = +inf (no blocked voxel on that side);
 // `left` is scratch for n ints.
+// `clear_row` is the result for a row without blocked voxels (most rows of a sparse map), so
+// such a row is one scan of its states and a copy.
 void row_pass(const VoxelState* row, int n, UnknownPolicy policy, bool blocked_outside,
-              const float* kernel, int* left, float* out) {
+              const float* kernel, const float* clear_row, int* left, float* out) {
+  // Branch-free scans that the compiler vectorises: any blocking state in the row?
+  const auto* bytes = reinterpret_cast<const std::uint8_t*>(row);
+  std::uint8_t any_blocked = 0;
+  if (policy == UnknownPolicy::kOccupied) {
+    static_assert(static_cast<std::uint8_t>(VoxelState::kFree) == 0);
+    for (int j = 0; j < n; ++j) any_blocked |= bytes[j];
+  } else {
+    constexpr auto kOccupiedByte = static_cast<std::uint8_t>(VoxelState::kOccupied);
+    for (int j = 0; j < n; ++j) any_blocked |= static_cast<std::uint8_t>(bytes[j] == kOccupiedByte);
+  }
+  if (any_blocked == 0) {
+    std::copy_n(clear_row, n, out);
+    return;
+  }
   const int none = n + 1;
   // With a blocked outside the virtual voxel at −1 is 1 away from voxel 0.
   int d = blocked_outside ? 0 : none;
@@ -172,9 +192,15 @@ float metres_toward_zero(float d2, double res) {
 }
 
 // Transforms the `width` (≤ kBlock) lines of `len` samples starting at `base`, consecutive lines
-// 1 float apart and samples `step` floats apart.
+// 1 float apart and samples `step` floats apart. With `simd` the AVX-512 kernel runs the lines
+// in lockstep straight on the strided memory (same arithmetic, no tile).
 void transform_block(float* base, std::int64_t step, int len, int width, bool blocked_outside,
-                     bool to_metres, double res, PassScratch& ws) {
+                     bool to_metres, double res, bool simd, PassScratch& ws) {
+  if (simd) {
+    detail::transform_block_avx512(base, step, len, width, blocked_outside, to_metres, res,
+                                   ws.lane_stack.data());
+    return;
+  }
   float* const tile = ws.tile.data();
   for (int q = 0; q < len; ++q) std::copy_n(base + q * step, width, tile + q * kBlock);
   for (int b = 0; b < width; ++b) transform_line(tile + b, kBlock, len, blocked_outside, ws);
@@ -201,6 +227,17 @@ void cube_distance_transform(const VoxelGrid& grid, UnknownPolicy policy, bool b
   const VoxelState* states = grid.states().data();
   const std::int64_t plane = std::int64_t{n.x()} * n.y();
   const int x_blocks = (n.x() + kBlock - 1) / kBlock;
+  // The x pass of a row without blocked voxels: the kernel of the distance to the nearer end
+  // (the virtual blocked voxels at −1 and n.x()), or +inf with a free outside.
+  std::vector<float> clear_row(static_cast<std::size_t>(n.x()), kInf);
+  if (blocked_outside) {
+    for (int j = 0; j < n.x(); ++j) {
+      const int d = std::min(j + 1, n.x() - j);
+      clear_row[j] = (float(d) - 0.5F) * (float(d) - 0.5F);
+    }
+  }
+  // Read once, so that one build never mixes the kernels (they agree bit for bit anyway).
+  const bool simd = detail::avx512_transform_active() && n.maxCoeff() <= detail::kAvx512MaxLine;
   tbb::enumerable_thread_specific<PassScratch> scratch([&] { return PassScratch(n.maxCoeff()); });
   // Passes x and y one z-slice at a time, so the y pass reads the slice while it is in cache.
   tbb::parallel_for(tbb::blocked_range<int>(0, n.z(), 1), [&](const auto& range) {
@@ -212,12 +249,12 @@ void cube_distance_transform(const VoxelGrid& grid, UnknownPolicy policy, bool b
       kernel[n.x() + 1] = kInf;
       for (int y = 0; y < n.y(); ++y) {
         row_pass(slice_states + std::int64_t{y} * n.x(), n.x(), policy, blocked_outside, kernel,
-                 ws.row_distance.data(), slice + std::int64_t{y} * n.x());
+                 clear_row.data(), ws.row_distance.data(), slice + std::int64_t{y} * n.x());
       }
       for (int block = 0; block < x_blocks; ++block) {
         const int x0 = block * kBlock;
         transform_block(slice + x0, n.x(), n.y(), std::min(kBlock, n.x() - x0), blocked_outside,
-                        false, res, ws);
+                        false, res, simd, ws);
       }
     }
   });
@@ -228,7 +265,7 @@ void cube_distance_transform(const VoxelGrid& grid, UnknownPolicy policy, bool b
       const int x0 = static_cast<int>(task % x_blocks) * kBlock;
       const std::int64_t y = task / x_blocks;
       transform_block(d2 + x0 + y * n.x(), plane, n.z(), std::min(kBlock, n.x() - x0),
-                      blocked_outside, metres, res, ws);
+                      blocked_outside, metres, res, simd, ws);
     }
   });
 }
