@@ -29,6 +29,9 @@ struct FlyArgs {
   std::string log;
   std::string view;
   pipeline::FlightOptions flight;
+  double max_tilt_deg = 45.0;       // --max-tilt, into flight.trajectory_max_tilt_rad
+  double straight_tilt_deg = 57.0;  // --straight-tilt, into flight.straight_max_tilt_rad
+  bool no_straight_legs = false;
   bool compare = false;
   bool no_emergency_stop = false;
   bool with_emergency_stop = false;
@@ -323,6 +326,38 @@ Runner add_fly_command(CLI::App& app) {
   cmd->add_option("--segment", args->flight.max_segment_length_m,
                   "mavnav: longest minimum-snap piece (m)")
       ->capture_default_str();
+  cmd->add_option("--max-tilt", args->max_tilt_deg, "mavnav: trajectory tilt limit (degrees)")
+      ->capture_default_str();
+  cmd->add_option("--max-body-rate", args->flight.trajectory_max_body_rate_rad_s,
+                  "mavnav: trajectory body-rate limit (rad/s)")
+      ->capture_default_str();
+  cmd->add_option("--thrust-fraction", args->flight.thrust_limit_fraction,
+                  "mavnav: share of the maximum thrust the trajectory may use")
+      ->capture_default_str();
+  cmd->add_flag("--no-straight-legs", args->no_straight_legs,
+                "mavnav: minimum snap also for one-segment paths (no envelope profile)");
+  cmd->add_option("--straight-vmax", args->flight.straight_max_speed_m_s,
+                  "mavnav: speed limit of one-segment legs (m/s)")
+      ->capture_default_str();
+  cmd->add_option("--straight-tilt", args->straight_tilt_deg,
+                  "mavnav: tilt limit of one-segment legs (degrees)")
+      ->capture_default_str();
+  cmd->add_option("--straight-thrust", args->flight.straight_thrust_fraction,
+                  "mavnav: share of the maximum thrust one-segment legs may use")
+      ->capture_default_str();
+  cmd->add_option("--straight-rate", args->flight.straight_max_body_rate_rad_s,
+                  "mavnav: body-rate limit of one-segment legs (rad/s)")
+      ->capture_default_str();
+  cmd->add_option("--straight-final-ramp", args->flight.straight_final_ramp_s,
+                  "mavnav: shortest last ramp (braking to rest) of one-segment legs (s)")
+      ->capture_default_str();
+  cmd->add_option(
+         "--straight-warp", args->flight.straight_terminal_time_constant_s,
+         "mavnav: terminal warp U of one-segment legs (s; --terminal-warp 0 turns both off)")
+      ->capture_default_str();
+  cmd->add_option("--straight-ramp", args->flight.straight_min_ramp_s,
+                  "mavnav: shortest acceleration ramp of one-segment legs (s)")
+      ->capture_default_str();
   cmd->add_flag("--no-emergency-stop", args->no_emergency_stop,
                 "Fly every pipeline without the emergency stop");
   cmd->add_flag("--emergency-stop", args->with_emergency_stop,
@@ -363,10 +398,45 @@ Runner add_fly_command(CLI::App& app) {
         args->flight.max_segment_length_m < 0.1 || args->flight.max_segment_length_m > 1000.0) {
       throw UsageError("--segment: expected 0.1 to 1000 m");
     }
+    if (!std::isfinite(args->max_tilt_deg) || args->max_tilt_deg <= 0 || args->max_tilt_deg >= 80) {
+      throw UsageError("--max-tilt: expected more than 0 and less than 80 degrees");
+    }
+    args->flight.trajectory_max_tilt_rad = args->max_tilt_deg * 0.017453292519943295;
+    if (!std::isfinite(args->straight_tilt_deg) || args->straight_tilt_deg <= 0 ||
+        args->straight_tilt_deg >= 80) {
+      throw UsageError("--straight-tilt: expected more than 0 and less than 80 degrees");
+    }
+    args->flight.straight_max_tilt_rad = args->straight_tilt_deg * 0.017453292519943295;
+    if (args->no_straight_legs) args->flight.straight_legs = false;
+    if (!std::isfinite(args->flight.straight_thrust_fraction) ||
+        args->flight.straight_thrust_fraction <= 0 || args->flight.straight_thrust_fraction > 1) {
+      throw UsageError("--straight-thrust: expected more than 0, at most 1");
+    }
+    if (!std::isfinite(args->flight.straight_min_ramp_s) ||
+        args->flight.straight_min_ramp_s < 0.05 || args->flight.straight_min_ramp_s > 5) {
+      throw UsageError("--straight-ramp: expected 0.05 to 5 s");
+    }
+    if (!std::isfinite(args->flight.straight_final_ramp_s) ||
+        args->flight.straight_final_ramp_s < 0.05 || args->flight.straight_final_ramp_s > 5) {
+      throw UsageError("--straight-final-ramp: expected 0.05 to 5 s");
+    }
+    if (!std::isfinite(args->flight.straight_terminal_time_constant_s) ||
+        args->flight.straight_terminal_time_constant_s < 0 ||
+        args->flight.straight_terminal_time_constant_s > 10.0) {
+      throw UsageError("--straight-warp: expected 0 to 10 s");
+    }
+    if (!std::isfinite(args->flight.thrust_limit_fraction) ||
+        args->flight.thrust_limit_fraction <= 0 || args->flight.thrust_limit_fraction > 1) {
+      throw UsageError("--thrust-fraction: expected more than 0, at most 1");
+    }
     for (const double v :
-         {args->flight.radius_m, args->flight.max_speed_m_s, args->flight.max_acceleration_m_s2}) {
+         {args->flight.trajectory_max_body_rate_rad_s, args->flight.straight_max_speed_m_s,
+          args->flight.straight_max_body_rate_rad_s, args->flight.radius_m,
+          args->flight.max_speed_m_s, args->flight.max_acceleration_m_s2}) {
       if (!std::isfinite(v) || v <= 0.0) {
-        throw UsageError("--radius, --vmax, --amax: must be positive finite numbers");
+        throw UsageError(
+            "--max-body-rate, --straight-vmax, --radius, --vmax, --amax: must be positive finite "
+            "numbers");
       }
     }
     if (args->compare) {

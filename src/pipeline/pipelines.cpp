@@ -6,6 +6,7 @@
 #include "mavnav/core/error.hpp"
 #include "mavnav/path/simplify.hpp"
 #include "mavnav/traj/min_snap.hpp"
+#include "mavnav/traj/straight_leg.hpp"
 
 namespace mavnav::pipeline {
 
@@ -92,13 +93,33 @@ std::optional<sim::Leg> MavnavPipeline::plan_leg(const Eigen::Vector3d& from_est
   t.max_acceleration_m_s2 = options_.max_acceleration_m_s2;
   t.clearance_radius_m = options_.radius_m;
   t.vehicle = options_.vehicle;
+  t.vehicle.max_tilt_rad = options_.trajectory_max_tilt_rad;
+  t.vehicle.max_body_rate_rad_s = options_.trajectory_max_body_rate_rad_s;
+  t.thrust_limit_fraction = options_.thrust_limit_fraction;
   t.max_segment_length_m = options_.max_segment_length_m;
-  traj::TrajectoryResult fitted = traj::generate_trajectory(route, &field_, t);
+  traj::TrajectoryResult fitted;
+  double warp_time_constant_s = options_.terminal_time_constant_s;
+  if (options_.straight_legs && route.size() == 2) {
+    traj::StraightLegOptions straight;
+    straight.max_speed_m_s = options_.straight_max_speed_m_s;
+    straight.max_tilt_rad = options_.straight_max_tilt_rad;
+    straight.thrust_limit_fraction = options_.straight_thrust_fraction;
+    straight.min_ramp_s = options_.straight_min_ramp_s;
+    straight.min_final_ramp_s = options_.straight_final_ramp_s;
+    straight.max_body_rate_rad_s = options_.straight_max_body_rate_rad_s;
+    straight.clearance_radius_m = options_.radius_m;
+    straight.vehicle = options_.vehicle;
+    fitted = traj::straight_leg_trajectory(route[0], route[1], &field_, straight);
+    if (fitted.ok() && warp_time_constant_s > 0.0) {
+      warp_time_constant_s = options_.straight_terminal_time_constant_s;
+    }
+  }
+  if (!fitted.ok()) fitted = traj::generate_trajectory(route, &field_, t);
   sim::Leg leg;
   if (fitted.ok()) {
     auto trajectory = std::make_shared<const traj::Trajectory>(std::move(fitted.trajectory));
     leg.mode = sim::Leg::Mode::kTrajectory;
-    const TerminalWarp warp(trajectory->duration(), options_.terminal_time_constant_s);
+    const TerminalWarp warp(trajectory->duration(), warp_time_constant_s);
     leg.duration_s = warp.duration_s();
     const double lead = options_.acceleration_lead_s;
     leg.reference = [trajectory, lead, warp](double t_s) {

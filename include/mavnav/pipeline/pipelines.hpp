@@ -3,7 +3,8 @@
 //
 // `mavnav` plans from the current state estimate to the waypoint on the planning field (unknown
 // space as occupied), shortcuts the path with the same radius, fits a minimum-snap trajectory
-// within the vehicle's limits whose every sample keeps the radius, and hands the controller that
+// within the vehicle's limits whose every sample keeps the radius (or, when the path is one
+// straight segment, the thrust/tilt envelope profile along it), and hands the controller that
 // trajectory (optionally on a terminal time warp that glides onto the goal instead of braking
 // hard at the end); if no trajectory can be made it falls back to flying the verified path waypoint
 // by waypoint, and if no path exists it returns nothing (the vehicle holds). Never a colliding leg.
@@ -25,6 +26,7 @@
 #include "mavnav/plan/classic.hpp"
 #include "mavnav/plan/planner.hpp"
 #include "mavnav/sim/mission.hpp"
+#include "mavnav/traj/min_snap.hpp"
 #include "mavnav/traj/trajectory.hpp"
 
 namespace mavnav::pipeline {
@@ -54,6 +56,24 @@ struct PipelineOptions {
   // more freedom than the speed profile's 1 m pieces (a 21.5 m t4.1 leg: 4.3 s to settle with 6 m
   // against 5.4 s with 1 m); the clearance re-solves still pull it back onto the path.
   double max_segment_length_m = 1.0;
+  // The trajectory's own tilt and body-rate limits (they replace vehicle.max_tilt_rad and
+  // vehicle.max_body_rate_rad_s for the fit) and the share of the rotors' maximum thrust it may
+  // plan with; the rest is the controller's margin for tracking, drag and rotor lag.
+  double trajectory_max_tilt_rad = 0.7853981633974483;
+  double trajectory_max_body_rate_rad_s = 3.0;
+  double thrust_limit_fraction = 1.0;
+  // A path that is one straight segment (open space: start and goal see each other) is flown on
+  // traj::straight_leg_trajectory — the thrust/tilt envelope along the segment held, not minimum
+  // snap — with these limits; false: minimum snap for every path.
+  bool straight_legs = false;
+  double straight_max_speed_m_s = 14.0;
+  double straight_max_tilt_rad = 0.9948376736367679;  // 57°
+  double straight_thrust_fraction = 0.9;
+  double straight_min_ramp_s = 0.25;
+  double straight_max_body_rate_rad_s = 6.0;
+  double straight_final_ramp_s = 0.9;
+  // Terminal warp time constant of these legs (terminal_time_constant_s for minimum snap).
+  double straight_terminal_time_constant_s = 0.75;
   VehicleParams vehicle;
 };
 
