@@ -5,6 +5,7 @@
 #include <bit>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <iomanip>
 #include <limits>
 #include <sstream>
@@ -15,23 +16,28 @@ namespace mavnav::plan {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr double kSameFRelative = 1e-12;
-// Open-list bucket width (voxels of f).
-constexpr double kBucketWidth = 0.015625;
+// Open-list bucket width: 2^25 cost units = 1/64 voxel.
+constexpr int kBucketWidthLog2 = 25;
+static_assert(FixedPointCosts::kUnitsPerVoxel >> kBucketWidthLog2 == 64);
 
-// octile_distance() (grid_moves.hpp) without branches: with a ≤ b ≤ c it is
-// √3·a + √2·(b − a) + (c − b) = (√3 − √2)·a + (√2 − 1)·b + c.
-inline double octile_heuristic(int dx, int dy, int dz) {
-  constexpr double kBodyMinusFace = kSqrt3 - kSqrt2;
-  constexpr double kFaceMinusAxis = kSqrt2 - 1.0;
-  const int a = std::abs(dx);
-  const int b = std::abs(dy);
-  const int c = std::abs(dz);
-  const int high = std::max(std::max(a, b), c);
-  const int low = std::min(std::min(a, b), c);
-  const int middle = a + b + c - high - low;
-  return kBodyMinusFace * low + kFaceMinusAxis * middle + high;
-}
+// Division of 32-bit numbers by a fixed divisor d as one 64×64→128-bit multiplication: with
+// M = ⌊(2^64 − 1)/d⌋ + 1, ⌊n/d⌋ = ⌊M·n / 2^64⌋ for every n < 2^32 and 2 ≤ d < 2^32 (Lemire, Kaser
+// and Kurz, "Faster remainder by direct computation", 2019). A 32-bit div costs several times as
+// much, and the search needs two per expansion to turn a voxel index into coordinates.
+class FixedDivisor {
+ public:
+  explicit FixedDivisor(std::uint32_t d) : divisor_(d), multiplier_(~std::uint64_t{0} / d + 1) {}
+  [[nodiscard]] std::uint32_t quotient(std::uint32_t n) const {
+    __extension__ using Wide = unsigned __int128;
+    return static_cast<std::uint32_t>((static_cast<Wide>(multiplier_) * n) >> 64);
+  }
+  [[nodiscard]] std::uint32_t divisor() const { return divisor_; }
+
+ private:
+  std::uint32_t divisor_;
+  std::uint64_t multiplier_;
+};
+
 std::string metres(double v) {
   std::ostringstream s;
   s << std::fixed << std::setprecision(2) << v << " m";
@@ -79,14 +85,22 @@ const Traversability& GridSearch::traversability(double radius_m) {
   const map::VoxelGrid& grid = field_.grid();
   const std::int64_t padded_count = stride_z_ * padded_size_.z();
   t.traversable.assign(static_cast<std::size_t>(padded_count) + kLegalMovesTail, 0);
+  // e > 0 && e >= r for a float e and a double r is e >= threshold, the least positive float not
+  // below r: one float compare per voxel, which the compiler vectorises.
+  float threshold = radius_m > std::numeric_limits<float>::max()
+                        ? std::numeric_limits<float>::infinity()
+                        : static_cast<float>(radius_m);
+  if (static_cast<double>(threshold) < radius_m) {
+    threshold = std::nextafter(threshold, std::numeric_limits<float>::infinity());
+  }
+  threshold = std::max(threshold, std::numeric_limits<float>::denorm_min());
   for (int z = 0; z < grid.size().z(); ++z) {
     for (int y = 0; y < grid.size().y(); ++y) {
       const std::int64_t src = grid.linear_index(map::Index3(0, y, z));
       const std::int64_t dst = padded_index(map::Index3(0, y, z));
-      for (int x = 0; x < grid.size().x(); ++x) {
-        const float e = field_.centre_clearance(src + x);
-        t.traversable[dst + x] = (e > 0.0F && e >= radius_m) ? 1 : 0;
-      }
+      const float* const clearance = &field_.centre_clearances()[src];
+      std::uint8_t* const out = &t.traversable[dst];
+      for (int x = 0; x < grid.size().x(); ++x) out[x] = clearance[x] >= threshold ? 1 : 0;
     }
   }
   // Components. Under the strict rule a diagonal move needs its whole bounding box traversable,
@@ -99,22 +113,36 @@ const Traversability& GridSearch::traversability(double radius_m) {
     std::int32_t length;
   };
   std::vector<Run> runs;
-  std::vector<std::int64_t> row_first(
-      static_cast<std::size_t>(padded_size_.y()) * padded_size_.z() + 1, 0);
-  for (std::int64_t row = 0; row < std::int64_t{padded_size_.y()} * padded_size_.z(); ++row) {
-    row_first[row] = static_cast<std::int64_t>(runs.size());
-    const std::int64_t base = row * stride_y_;
-    for (int x = 0; x < padded_size_.x();) {
-      if (!t.traversable[base + x]) {
-        ++x;
-        continue;
+  const std::int64_t row_count = std::int64_t{padded_size_.y()} * padded_size_.z();
+  std::vector<std::int64_t> row_first(static_cast<std::size_t>(row_count) + 1, 0);
+  {
+    // The padding makes every row begin and end with a blocked voxel, so the whole array is
+    // scanned as one sequence (8 voxels per load) and no run crosses a row.
+    const std::uint8_t* const bytes = t.traversable.data();
+    const auto find = [&](std::int64_t from, bool traversable) {
+      constexpr std::uint64_t kLowBits = 0x0101010101010101ULL;
+      while (from + 8 <= padded_count) {
+        std::uint64_t word = 0;
+        std::memcpy(&word, bytes + from, sizeof(word));
+        if (!traversable) word ^= kLowBits;  // bytes are 0/1: now 1 where blocked
+        if (word != 0) return from + std::countr_zero(word) / 8;
+        from += 8;
       }
-      const int x0 = x;
-      while (x < padded_size_.x() && t.traversable[base + x]) ++x;
-      runs.push_back({base + x0, x - x0});
+      while (from < padded_count && (bytes[from] != 0) != traversable) ++from;
+      return from;
+    };
+    std::int64_t next_row = 0;  // rows before it have their first run recorded
+    for (std::int64_t at = find(0, true); at < padded_count; at = find(at, true)) {
+      const std::int64_t end = find(at, false);
+      const std::int64_t row = at / stride_y_;
+      for (; next_row <= row; ++next_row)
+        row_first[next_row] = static_cast<std::int64_t>(runs.size());
+      runs.push_back({at, static_cast<std::int32_t>(end - at)});
+      at = end;
     }
+    for (; next_row <= row_count; ++next_row)
+      row_first[next_row] = static_cast<std::int64_t>(runs.size());
   }
-  row_first.back() = static_cast<std::int64_t>(runs.size());
   std::vector<std::int32_t> parent(runs.size());
   for (std::size_t i = 0; i < runs.size(); ++i) parent[i] = static_cast<std::int32_t>(i);
   const auto find = [&](std::int32_t i) {
@@ -148,7 +176,7 @@ const Traversability& GridSearch::traversability(double radius_m) {
     }
   };
   const std::int64_t rows_per_plane = padded_size_.y();
-  for (std::int64_t row = 0; row < std::int64_t{padded_size_.y()} * padded_size_.z(); ++row) {
+  for (std::int64_t row = 0; row < row_count; ++row) {
     if (row % rows_per_plane != 0) join_rows(row, row - 1);
     if (row >= rows_per_plane) join_rows(row, row - rows_per_plane);
   }
@@ -291,43 +319,72 @@ PlanResult GridSearch::plan(const PlanRequest& request) {
   const std::int64_t goal_node = query.goal_node;
   // A* with the octile heuristic.
   const std::uint8_t* const traversable = trav.traversable.data();
-  const std::uint32_t seen =
-      next_query_stamp(nodes_, static_cast<std::size_t>(stride_z_ * padded_size_.z()), query_);
+  const auto count = static_cast<std::size_t>(stride_z_ * padded_size_.z());
+  if (state_.size() != count) {
+    state_.reset(count);
+    g_.reset(count);
+    query_ = 0;
+  }
+  query_ += 2;
+  if (query_ + 1 > kMaxTag) {  // wrapped: clear once every 2^26 queries (g needs no clearing)
+    state_.zero();
+    query_ = 2;
+  }
+  const std::uint32_t seen = query_;
   const std::uint32_t closed = query_ + 1;
-  // Raw pointers and local copies: the compiler then keeps them in registers across the record
-  // and heap stores of the inner loop.
-  NodeRecord* const records = &nodes_[0];
+  const std::uint32_t seen_word = seen << kParentBits;
+  // Raw pointers and local copies: the compiler then keeps them in registers across the state,
+  // g and heap stores of the inner loop.
+  std::uint32_t* const state = &state_[0];
+  std::uint64_t* const g_of = &g_[0];
   std::array<std::int64_t, 26> offset{};
-  std::array<double, 26> cost{};
+  std::array<std::uint64_t, 26> cost{};
   std::array<int, 26> move_x{};
   std::array<int, 26> move_y{};
   std::array<int, 26> move_z{};
   for (int m = 0; m < 26; ++m) {
     offset[m] = moves_.offset[m];
-    cost[m] = moves_.cost[m];
-    move_x[m] = moves_.dir[m].x();
-    move_y[m] = moves_.dir[m].y();
-    move_z[m] = moves_.dir[m].z();
+    const Eigen::Vector3i d = moves_.dir[m];
+    cost[m] = FixedPointCosts::move(std::abs(d.x()) + std::abs(d.y()) + std::abs(d.z()));
+    move_x[m] = d.x();
+    move_y[m] = d.y();
+    move_z[m] = d.z();
   }
-  const map::Index3 goal_v = unpadded(goal_node);
+  // Equal f pops deeper first: the complemented bits of g as a float (positive floats order as
+  // their bits; g is shifted so the signed conversion cannot overflow).
+  const auto tie = [](std::uint64_t g) {
+    return ~std::bit_cast<std::uint32_t>(static_cast<float>(static_cast<std::int64_t>(g >> 1)));
+  };
+  // unpadded() with the two divisions done by multiplication (the strides fit 32 bits: the
+  // constructor bounds the grid below 2^32 voxels).
+  const FixedDivisor by_plane(static_cast<std::uint32_t>(stride_z_));
+  const FixedDivisor by_row(static_cast<std::uint32_t>(stride_y_));
+  const auto coordinates = [&](std::int64_t padded) {
+    const auto p = static_cast<std::uint32_t>(padded);
+    const std::uint32_t z = by_plane.quotient(p);
+    const std::uint32_t rest = p - z * by_plane.divisor();
+    const std::uint32_t y = by_row.quotient(rest);
+    return map::Index3(static_cast<int>(rest - y * by_row.divisor()), static_cast<int>(y),
+                       static_cast<int>(z));
+  };
+  const map::Index3 goal_v = coordinates(goal_node);
   same_f_.clear();
-  records[start_node] = NodeRecord{0.0, seen, 0};
+  state[start_node] = seen_word;
+  g_of[start_node] = 0;
   {
-    const map::Index3 d = goal_v - unpadded(start_node);
-    const double f_start = octile_heuristic(d.x(), d.y(), d.z());
-    heap_.reset(f_start, kBucketWidth);
-    heap_.push({f_start, 0.0F, static_cast<std::uint32_t>(start_node)});
+    const map::Index3 d = goal_v - coordinates(start_node);
+    const std::uint64_t f_start = FixedPointCosts::heuristic(d.x(), d.y(), d.z());
+    heap_.reset(f_start, kBucketWidthLog2);
+    heap_.push({f_start, tie(0), static_cast<std::uint32_t>(start_node)});
   }
   bool found = false;
   const std::int64_t max_expansions = request.budget.max_expansions;
   std::int64_t expanded = 0;
-  // Entries whose f is within rounding of the f last taken from the heap (the open list's
-  // minimum; f never decreases along a path, the heuristic being consistent) skip the heap and go
-  // on a LIFO stack that is expanded first: in open space most neighbours keep f, and the heap's
-  // sift-down was the search's main cost. Equal path costs summed in different orders differ in
-  // the last bits, hence the relative tolerance (far below the 1e-6 voxel gaps between distinct
-  // costs of paths up to thousands of moves, so the result is the optimum to rounding).
-  double same_f_bound = 0.0;
+  // Entries whose f equals the f last taken from the heap (the open list's minimum: f never
+  // decreases along a path, the heuristic being exactly consistent) skip the heap and go on a LIFO
+  // stack that is expanded first: in open space most neighbours keep f, and the heap's sift-down
+  // was the search's main cost.
+  std::uint64_t same_f = 0;
   for (;;) {
     HeapEntry top;
     if (!same_f_.empty()) {
@@ -335,14 +392,14 @@ PlanResult GridSearch::plan(const PlanRequest& request) {
       same_f_.pop_back();
     } else if (!heap_.empty()) {
       top = heap_.pop();
-      same_f_bound = top.f * (1.0 + kSameFRelative);
+      same_f = top.f;
     } else {
       break;
     }
     const std::int64_t node = top.node;
-    NodeRecord& current = records[node];
-    if (current.stamp == closed) continue;
-    current.stamp = closed;
+    const std::uint32_t word = state[node];
+    if (word >> kParentBits == closed) continue;
+    state[node] = (closed << kParentBits) | (word & kParentMask);
     if (node == goal_node) {
       found = true;
       break;
@@ -355,8 +412,15 @@ PlanResult GridSearch::plan(const PlanRequest& request) {
         return result;
       }
     }
-    const double g_here = current.g;
-    const map::Index3 to_goal = goal_v - unpadded(node);
+    // The heap's next node was pushed long ago and its state and g are rarely still cached:
+    // fetching them now overlaps that miss with this expansion (wasted when the same-f stack
+    // supplies the next node instead, which is cheap).
+    if (const HeapEntry* upcoming = heap_.next_in_heap()) {
+      __builtin_prefetch(&state[upcoming->node]);
+      __builtin_prefetch(&g_of[upcoming->node]);
+    }
+    const std::uint64_t g_here = g_of[node];
+    const map::Index3 to_goal = goal_v - coordinates(node);
     const int tx = to_goal.x();
     const int ty = to_goal.y();
     const int tz = to_goal.z();
@@ -364,14 +428,16 @@ PlanResult GridSearch::plan(const PlanRequest& request) {
          rest &= rest - 1) {
       const int m = std::countr_zero(rest);
       const std::int64_t next = node + offset[m];
-      NodeRecord& neighbour = records[next];
-      if (neighbour.stamp == closed) continue;
-      const double g = g_here + cost[m];
-      if (neighbour.stamp != seen || g < neighbour.g) {
-        neighbour = NodeRecord{g, seen, static_cast<std::uint32_t>(m)};
-        const HeapEntry entry{g + octile_heuristic(tx - move_x[m], ty - move_y[m], tz - move_z[m]),
-                              static_cast<float>(g), static_cast<std::uint32_t>(next)};
-        if (entry.f <= same_f_bound) {
+      const std::uint32_t tag = state[next] >> kParentBits;
+      if (tag == closed) continue;
+      const std::uint64_t g = g_here + cost[m];
+      if (tag != seen || g < g_of[next]) {
+        state[next] = seen_word | static_cast<std::uint32_t>(m);
+        g_of[next] = g;
+        const HeapEntry entry{
+            g + FixedPointCosts::heuristic(tx - move_x[m], ty - move_y[m], tz - move_z[m]), tie(g),
+            static_cast<std::uint32_t>(next)};
+        if (entry.f == same_f) {
           same_f_.push_back(entry);
         } else {
           heap_.push(entry);
@@ -386,7 +452,8 @@ PlanResult GridSearch::plan(const PlanRequest& request) {
     return result;
   }
   std::vector<std::int64_t> nodes;
-  for (std::int64_t node = goal_node; node != start_node; node -= offset[records[node].parent]) {
+  for (std::int64_t node = goal_node; node != start_node;
+       node -= offset[state[node] & kParentMask]) {
     nodes.push_back(node);
   }
   nodes.push_back(start_node);

@@ -9,7 +9,9 @@
 // labelled once per radius, so an unreachable goal is answered without a search.
 #pragma once
 
+#include <algorithm>
 #include <chrono>
+#include <cstdint>
 #include <cstdlib>
 #include <cstring>
 #include <map>
@@ -17,6 +19,7 @@
 #include <optional>
 #include <string>
 #include <type_traits>
+#include <vector>
 
 #include "mavnav/core/error.hpp"
 
@@ -95,6 +98,8 @@ class FourAryHeap {
   void release() { std::vector<Entry>().swap(items_); }
   [[nodiscard]] bool empty() const { return items_.empty(); }
   [[nodiscard]] std::size_t size() const { return items_.size(); }
+  // The entry pop() returns next; requires !empty().
+  [[nodiscard]] const Entry& top() const { return items_.front(); }
   void push(const Entry& entry) {
     std::size_t i = items_.size();
     items_.push_back(entry);
@@ -153,8 +158,15 @@ class FourAryHeap {
 // function of the key). Keys must not fall below the key of the last pop by more than a bucket
 // (true for A* with a consistent heuristic, whose f never decreases; a smaller key is kept in
 // the heap, so order stays exact). Keys beyond kMaxBuckets widths share the last bucket.
+// Entry::f is either a double (reset(double, double): any width) or an unsigned integer
+// (reset(key, width_log2): widths of 2^width_log2 key units, the bucket index one subtraction and
+// one shift).
 template <typename Entry, typename Before>
 class BucketedHeap {
+  using Key = std::remove_cv_t<decltype(Entry::f)>;
+  static constexpr bool kIntegerKeys = std::is_integral_v<Key>;
+  static_assert(!kIntegerKeys || std::is_unsigned_v<Key>, "integer keys must be unsigned");
+
  public:
   static constexpr std::size_t kMaxBuckets = std::size_t{1} << 16;
 
@@ -167,35 +179,44 @@ class BucketedHeap {
 
   // Empties the queue for keys starting at `key_min`; keeps the vectors' storage for the next
   // query unless kPushesBeforeRelease entries went through it since the last release.
-  void reset(double key_min, double width) {
-    if (pushes_ > kPushesBeforeRelease) {
-      std::vector<std::vector<Entry>>().swap(buckets_);
-      heap_.release();
-      pushes_ = 0;
-    }
-    for (std::size_t b = current_; b <= highest_ && b < buckets_.size(); ++b) buckets_[b].clear();
-    heap_.clear();
+  void reset(double key_min, double width) requires(!kIntegerKeys) {
+    clear_for_next_query();
     base_ = key_min;
     inverse_width_ = 1.0 / width;
-    current_ = 0;
-    highest_ = 0;
-    size_ = 0;
+  }
+  void reset(Key key_min, int width_log2) requires kIntegerKeys {
+    clear_for_next_query();
+    base_ = key_min;
+    width_log2_ = width_log2;
   }
   [[nodiscard]] bool empty() const { return size_ == 0; }
-  void push(const Entry& entry) {
+  // The entry pop() returns next when it is already in the current bucket's heap, else nullptr
+  // (for prefetching: the next bucket is heapified only when the heap runs dry).
+  [[nodiscard]] const Entry* next_in_heap() const { return heap_.empty() ? nullptr : &heap_.top(); }
+  // Inlined into the search loops (out of line it was ≈ 60 instructions a push); the rare growth
+  // of the bucket table stays out of line.
+  [[gnu::always_inline]] void push(const Entry& entry) {
     ++size_;
     ++pushes_;
-    const double x = (entry.f - base_) * inverse_width_;
     // The last bucket takes every larger key; once it is the current one, all go to the heap.
-    const std::size_t b =
-        x >= double(current_ + 1)
-            ? (x < double(kMaxBuckets - 1) ? static_cast<std::size_t>(x) : kMaxBuckets - 1)
-            : current_;
+    std::size_t b = current_;
+    if constexpr (kIntegerKeys) {
+      if (entry.f > base_) {
+        const Key x = (entry.f - base_) >> width_log2_;
+        if (x > current_) b = x < kMaxBuckets - 1 ? static_cast<std::size_t>(x) : kMaxBuckets - 1;
+      }
+    } else {
+      const double x = (entry.f - base_) * inverse_width_;
+      if (x >= double(current_ + 1)) {
+        b = x < double(kMaxBuckets - 1) ? static_cast<std::size_t>(x) : kMaxBuckets - 1;
+      }
+    }
     if (b <= current_) {
       heap_.push(entry);
       return;
     }
-    if (b >= buckets_.size()) buckets_.resize(b + 1);
+    if (b >= buckets_.size()) [[unlikely]]
+      grow(b);
     buckets_[b].push_back(entry);
     highest_ = std::max(highest_, b);
   }
@@ -212,14 +233,57 @@ class BucketedHeap {
   }
 
  private:
+  [[gnu::noinline]] void grow(std::size_t b) { buckets_.resize(b + 1); }
+  void clear_for_next_query() {
+    if (pushes_ > kPushesBeforeRelease) {
+      std::vector<std::vector<Entry>>().swap(buckets_);
+      heap_.release();
+      pushes_ = 0;
+    }
+    for (std::size_t b = current_; b <= highest_ && b < buckets_.size(); ++b) buckets_[b].clear();
+    heap_.clear();
+    current_ = 0;
+    highest_ = 0;
+    size_ = 0;
+  }
+
   FourAryHeap<Entry, Before> heap_;
   std::vector<std::vector<Entry>> buckets_;
-  double base_ = 0.0;
-  double inverse_width_ = 1.0;
+  Key base_ = 0;
+  double inverse_width_ = 1.0;  // floating keys
+  int width_log2_ = 0;          // integer keys
   std::size_t current_ = 0;
   std::size_t highest_ = 0;
   std::size_t size_ = 0;
   std::size_t pushes_ = 0;
+};
+
+// `astar`'s path costs in fixed point, kUnitsPerVoxel units per voxel. The move costs are
+// integers (1, √2, √3 rounded to the nearest unit), so a path's cost is an exact sum whatever the
+// order of its moves (equal costs are exactly equal: ties need no tolerance), and heuristic() is
+// exactly the obstacle-free distance under those integer costs, hence exactly consistent. Each
+// move's rounding is at most 2^-32 of its cost, so the optimum in these units is within 2^-31
+// (relative) of the real one. g stays below 2^64 units for any path of fewer than 2^32 moves.
+struct FixedPointCosts {
+  static constexpr std::uint64_t kUnitsPerVoxel = std::uint64_t{1} << 31;
+  static constexpr std::uint64_t kAxis = kUnitsPerVoxel;
+  static constexpr std::uint64_t kFace = static_cast<std::uint64_t>(kSqrt2 * kUnitsPerVoxel + 0.5);
+  static constexpr std::uint64_t kBody = static_cast<std::uint64_t>(kSqrt3 * kUnitsPerVoxel + 0.5);
+  // Cost of a move that changes `axes` (1, 2 or 3) coordinates.
+  static constexpr std::uint64_t move(int axes) {
+    return axes == 1 ? kAxis : (axes == 2 ? kFace : kBody);
+  }
+  // Octile distance of the voxel offset: with a ≤ b ≤ c the |offsets|, a body diagonals, b − a
+  // face diagonals and c − b axis moves, i.e. (kBody − kFace)·a + (kFace − kAxis)·b + kAxis·c.
+  static std::uint64_t heuristic(int dx, int dy, int dz) {
+    const auto a = static_cast<std::uint64_t>(dx < 0 ? -dx : dx);
+    const auto b = static_cast<std::uint64_t>(dy < 0 ? -dy : dy);
+    const auto c = static_cast<std::uint64_t>(dz < 0 ? -dz : dz);
+    const std::uint64_t high = std::max(std::max(a, b), c);
+    const std::uint64_t low = std::min(std::min(a, b), c);
+    const std::uint64_t middle = a + b + c - high - low;
+    return (kBody - kFace) * low + (kFace - kAxis) * middle + kAxis * high;
+  }
 };
 
 class GridSearch : public Planner {
@@ -258,35 +322,35 @@ class GridSearch : public Planner {
 
  private:
   // 16 bytes, so a node's four children in the heap span one cache line. The search reads g from
-  // the node record: with a consistent heuristic a voxel's first entry to pop carries its best g
-  // (a better g means a smaller f), so later entries of a closed voxel are simply skipped, and g
-  // is kept here only, rounded, to order equal-f entries deeper first.
+  // the g array: with a consistent heuristic a voxel's first entry to pop carries its best g
+  // (a better g means a smaller f), so later entries of a closed voxel are simply skipped. Equal
+  // f pops deeper first: `tie` is the complement of the bits of g as a float (monotone in g).
   struct HeapEntry {
-    double f;
-    float g;
+    std::uint64_t f;  // g + h in cost units
+    std::uint32_t tie;
     std::uint32_t node;
   };
   struct PopsFirst {
     bool operator()(const HeapEntry& a, const HeapEntry& b) const {
-      return a.f < b.f || (a.f == b.f && a.g > b.g);
+      // Bitwise, not short-circuit: no branch on the tie in the heap's sift loops.
+      return (a.f < b.f) | ((a.f == b.f) & (a.tie < b.tie));
     }
   };
-  // Everything the search reads or writes about a voxel, in one 16-byte record: one cache line
-  // touched per neighbour instead of three arrays. The parent is 32 bits wide, not a byte: a
-  // byte store may alias anything, which made the compiler reload the move tables and the
-  // workspace pointers after every record write of the inner loop.
-  struct NodeRecord {
-    double g;
-    std::uint32_t stamp;   // 2·query: seen this query; 2·query + 1: closed
-    std::uint32_t parent;  // move index 0..25 into the node
-  };
+  // A voxel's search state in two arrays, split by how often it is read: a 4-byte state word
+  // that every neighbour test reads first (four times as many voxels per cache line as a
+  // 16-byte record), and g, read only for voxels this query has already seen.
+  static constexpr int kParentBits = 5;  // move index 0..25 into the voxel
+  static constexpr std::uint32_t kParentMask = (std::uint32_t{1} << kParentBits) - 1;
+  // Largest tag a state word holds (tags: 2·query = seen this query, 2·query + 1 = closed).
+  static constexpr std::uint32_t kMaxTag = (std::uint32_t{1} << (32 - kParentBits)) - 1;
   const map::DistanceField& field_;
   map::Index3 padded_size_;
   std::int64_t stride_y_;
   std::int64_t stride_z_;
   std::map<double, std::unique_ptr<Traversability>> by_radius_;
   // Search workspace, reused across queries.
-  ZeroedBuffer<NodeRecord> nodes_;
+  ZeroedBuffer<std::uint32_t> state_;  // tag << kParentBits | parent move
+  ZeroedBuffer<std::uint64_t> g_;      // cost units; valid where the tag says seen this query
   std::uint32_t query_ = 0;
   BucketedHeap<HeapEntry, PopsFirst> heap_;
   std::vector<HeapEntry> same_f_;  // entries with the f of the node being expanded (LIFO)
