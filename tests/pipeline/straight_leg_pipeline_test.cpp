@@ -15,7 +15,9 @@ namespace {
 
 double leg_end_time(const sim::Leg& leg, const Eigen::Vector3d& goal) {
   // First time the reference is within 1 mm of the goal (scanned at 1 ms).
-  for (double t = 0.0; t <= leg.duration_s + 1e-9; t += 1e-3) {
+  const auto steps = static_cast<long>((leg.duration_s + 1e-9) / 1e-3);
+  for (long step = 0; step <= steps; ++step) {
+    const double t = static_cast<double>(step) * 1e-3;
     if ((leg.reference(t).position - goal).norm() < 1e-3) return t;
   }
   return 1e9;
@@ -46,7 +48,8 @@ TEST(StraightLegPipeline, OpenSpaceLegIsFasterThanMinimumSnapAndStaysOnTheSegmen
   const double straight_s = leg_end_time(*straight_leg, to);
   EXPECT_LT(straight_s, 0.85 * snap_s) << straight_s << " vs " << snap_s;
   const Eigen::Vector3d u = (to - from).normalized();
-  for (double t = 0.0; t <= straight_leg->duration_s; t += 0.01) {
+  for (long step = 0; step <= static_cast<long>(straight_leg->duration_s / 0.01); ++step) {
+    const double t = static_cast<double>(step) * 0.01;
     const Eigen::Vector3d rel = straight_leg->reference(t).position - from;
     EXPECT_LT((rel - rel.dot(u) * u).norm(), 1e-9) << t;
   }
@@ -72,7 +75,8 @@ TEST(StraightLegPipeline, BentPathKeepsMinimumSnap) {
   ASSERT_EQ(leg->mode, sim::Leg::Mode::kTrajectory);
   // Somewhere the reference is far off the start–goal line (around the wall's end at y = 7.5).
   double off = 0.0;
-  for (double t = 0.0; t <= leg->duration_s; t += 0.01) {
+  for (long step = 0; step <= static_cast<long>(leg->duration_s / 0.01); ++step) {
+    const double t = static_cast<double>(step) * 0.01;
     off = std::max(off, std::abs(leg->reference(t).position.y() - 2.0));
   }
   EXPECT_GT(off, 4.0);

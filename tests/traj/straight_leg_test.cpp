@@ -82,7 +82,9 @@ TEST(StraightLeg, RestToRestOnTheSegmentWithinTheEnvelope) {
     Eigen::Vector3d last_acc = Eigen::Vector3d::Zero();
     Eigen::Vector3d last_jerk = Eigen::Vector3d::Zero();
     const double dt = 1e-4;
-    for (double time = 0.0; time <= t.duration(); time += dt) {
+    const auto steps = static_cast<long>(t.duration() / dt);
+    for (long step = 0; step <= steps; ++step) {
+      const double time = static_cast<double>(step) * dt;
       const TrajectorySample s = t.sample(time);
       const Eigen::Vector3d rel = s.position - a;
       const double along = rel.dot(u);

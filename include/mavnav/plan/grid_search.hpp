@@ -258,6 +258,12 @@ class BucketedHeap {
   std::size_t pushes_ = 0;
 };
 
+// Nearest integer to a non-negative x (std::lround is not constexpr in C++20).
+constexpr std::uint64_t nearest_unit(double x) {
+  const auto below = static_cast<std::uint64_t>(x);
+  return x - static_cast<double>(below) >= 0.5 ? below + 1 : below;
+}
+
 // `astar`'s path costs in fixed point, kUnitsPerVoxel units per voxel. The move costs are
 // integers (1, √2, √3 rounded to the nearest unit), so a path's cost is an exact sum whatever the
 // order of its moves (equal costs are exactly equal: ties need no tolerance), and heuristic() is
@@ -267,8 +273,8 @@ class BucketedHeap {
 struct FixedPointCosts {
   static constexpr std::uint64_t kUnitsPerVoxel = std::uint64_t{1} << 31;
   static constexpr std::uint64_t kAxis = kUnitsPerVoxel;
-  static constexpr std::uint64_t kFace = static_cast<std::uint64_t>(kSqrt2 * kUnitsPerVoxel + 0.5);
-  static constexpr std::uint64_t kBody = static_cast<std::uint64_t>(kSqrt3 * kUnitsPerVoxel + 0.5);
+  static constexpr std::uint64_t kFace = nearest_unit(kSqrt2 * kUnitsPerVoxel);
+  static constexpr std::uint64_t kBody = nearest_unit(kSqrt3 * kUnitsPerVoxel);
   // Cost of a move that changes `axes` (1, 2 or 3) coordinates.
   static constexpr std::uint64_t move(int axes) {
     return axes == 1 ? kAxis : (axes == 2 ? kFace : kBody);
