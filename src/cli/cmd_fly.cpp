@@ -30,7 +30,7 @@ struct FlyArgs {
   std::string view;
   pipeline::FlightOptions flight;
   double max_tilt_deg = 45.0;       // --max-tilt, into flight.trajectory_max_tilt_rad
-  double straight_tilt_deg = 57.0;  // --straight-tilt, into flight.straight_max_tilt_rad
+  double straight_tilt_deg = 57.0;  // --straight-tilt, into flight.straight_leg.max_tilt_rad
   bool no_straight_legs = false;
   bool compare = false;
   bool no_emergency_stop = false;
@@ -336,26 +336,26 @@ Runner add_fly_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_flag("--no-straight-legs", args->no_straight_legs,
                 "mavnav: minimum snap also for one-segment paths (no envelope profile)");
-  cmd->add_option("--straight-vmax", args->flight.straight_max_speed_m_s,
+  cmd->add_option("--straight-vmax", args->flight.straight_leg.max_speed_m_s,
                   "mavnav: speed limit of one-segment legs (m/s)")
       ->capture_default_str();
   cmd->add_option("--straight-tilt", args->straight_tilt_deg,
                   "mavnav: tilt limit of one-segment legs (degrees)")
       ->capture_default_str();
-  cmd->add_option("--straight-thrust", args->flight.straight_thrust_fraction,
+  cmd->add_option("--straight-thrust", args->flight.straight_leg.thrust_limit_fraction,
                   "mavnav: share of the maximum thrust one-segment legs may use")
       ->capture_default_str();
-  cmd->add_option("--straight-rate", args->flight.straight_max_body_rate_rad_s,
+  cmd->add_option("--straight-rate", args->flight.straight_leg.max_body_rate_rad_s,
                   "mavnav: body-rate limit of one-segment legs (rad/s)")
       ->capture_default_str();
-  cmd->add_option("--straight-final-ramp", args->flight.straight_final_ramp_s,
+  cmd->add_option("--straight-final-ramp", args->flight.straight_leg.min_final_ramp_s,
                   "mavnav: shortest last ramp (braking to rest) of one-segment legs (s)")
       ->capture_default_str();
   cmd->add_option(
          "--straight-warp", args->flight.straight_terminal_time_constant_s,
          "mavnav: terminal warp U of one-segment legs (s; --terminal-warp 0 turns both off)")
       ->capture_default_str();
-  cmd->add_option("--straight-ramp", args->flight.straight_min_ramp_s,
+  cmd->add_option("--straight-ramp", args->flight.straight_leg.min_ramp_s,
                   "mavnav: shortest acceleration ramp of one-segment legs (s)")
       ->capture_default_str();
   cmd->add_flag("--no-emergency-stop", args->no_emergency_stop,
@@ -406,18 +406,20 @@ Runner add_fly_command(CLI::App& app) {
         args->straight_tilt_deg >= 80) {
       throw UsageError("--straight-tilt: expected more than 0 and less than 80 degrees");
     }
-    args->flight.straight_max_tilt_rad = args->straight_tilt_deg * 0.017453292519943295;
+    args->flight.straight_leg.max_tilt_rad = args->straight_tilt_deg * 0.017453292519943295;
     if (args->no_straight_legs) args->flight.straight_legs = false;
-    if (!std::isfinite(args->flight.straight_thrust_fraction) ||
-        args->flight.straight_thrust_fraction <= 0 || args->flight.straight_thrust_fraction > 1) {
+    if (!std::isfinite(args->flight.straight_leg.thrust_limit_fraction) ||
+        args->flight.straight_leg.thrust_limit_fraction <= 0 ||
+        args->flight.straight_leg.thrust_limit_fraction > 1) {
       throw UsageError("--straight-thrust: expected more than 0, at most 1");
     }
-    if (!std::isfinite(args->flight.straight_min_ramp_s) ||
-        args->flight.straight_min_ramp_s < 0.05 || args->flight.straight_min_ramp_s > 5) {
+    if (!std::isfinite(args->flight.straight_leg.min_ramp_s) ||
+        args->flight.straight_leg.min_ramp_s < 0.05 || args->flight.straight_leg.min_ramp_s > 5) {
       throw UsageError("--straight-ramp: expected 0.05 to 5 s");
     }
-    if (!std::isfinite(args->flight.straight_final_ramp_s) ||
-        args->flight.straight_final_ramp_s < 0.05 || args->flight.straight_final_ramp_s > 5) {
+    if (!std::isfinite(args->flight.straight_leg.min_final_ramp_s) ||
+        args->flight.straight_leg.min_final_ramp_s < 0.05 ||
+        args->flight.straight_leg.min_final_ramp_s > 5) {
       throw UsageError("--straight-final-ramp: expected 0.05 to 5 s");
     }
     if (!std::isfinite(args->flight.straight_terminal_time_constant_s) ||
@@ -430,8 +432,8 @@ Runner add_fly_command(CLI::App& app) {
       throw UsageError("--thrust-fraction: expected more than 0, at most 1");
     }
     for (const double v :
-         {args->flight.trajectory_max_body_rate_rad_s, args->flight.straight_max_speed_m_s,
-          args->flight.straight_max_body_rate_rad_s, args->flight.radius_m,
+         {args->flight.trajectory_max_body_rate_rad_s, args->flight.straight_leg.max_speed_m_s,
+          args->flight.straight_leg.max_body_rate_rad_s, args->flight.radius_m,
           args->flight.max_speed_m_s, args->flight.max_acceleration_m_s2}) {
       if (!std::isfinite(v) || v <= 0.0) {
         throw UsageError(

@@ -56,12 +56,7 @@ Flight fly(const sim::Mission& mission, const MissionWorld& world, const FlightO
     p.trajectory_max_body_rate_rad_s = options.trajectory_max_body_rate_rad_s;
     p.thrust_limit_fraction = options.thrust_limit_fraction;
     p.straight_legs = options.straight_legs;
-    p.straight_max_speed_m_s = options.straight_max_speed_m_s;
-    p.straight_max_tilt_rad = options.straight_max_tilt_rad;
-    p.straight_thrust_fraction = options.straight_thrust_fraction;
-    p.straight_min_ramp_s = options.straight_min_ramp_s;
-    p.straight_max_body_rate_rad_s = options.straight_max_body_rate_rad_s;
-    p.straight_final_ramp_s = options.straight_final_ramp_s;
+    p.straight_leg = options.straight_leg;
     p.straight_terminal_time_constant_s = options.straight_terminal_time_constant_s;
     p.plan_budget_ms = 60'000.0;  // a backstop only: the expansion budget decides (determinism)
     planner = std::make_unique<MavnavPipeline>(world.planning(), p);

@@ -100,13 +100,7 @@ std::optional<sim::Leg> MavnavPipeline::plan_leg(const Eigen::Vector3d& from_est
   traj::TrajectoryResult fitted;
   double warp_time_constant_s = options_.terminal_time_constant_s;
   if (options_.straight_legs && route.size() == 2) {
-    traj::StraightLegOptions straight;
-    straight.max_speed_m_s = options_.straight_max_speed_m_s;
-    straight.max_tilt_rad = options_.straight_max_tilt_rad;
-    straight.thrust_limit_fraction = options_.straight_thrust_fraction;
-    straight.min_ramp_s = options_.straight_min_ramp_s;
-    straight.min_final_ramp_s = options_.straight_final_ramp_s;
-    straight.max_body_rate_rad_s = options_.straight_max_body_rate_rad_s;
+    traj::StraightLegOptions straight = options_.straight_leg;
     straight.clearance_radius_m = options_.radius_m;
     straight.vehicle = options_.vehicle;
     fitted = traj::straight_leg_trajectory(route[0], route[1], &field_, straight);

@@ -49,7 +49,7 @@ struct FlightOptions {
   // `mavnav`: planning radius and trajectory limits. 10 m/s and 8 m/s² leave the vehicle's tilt,
   // thrust and body-rate limits to bind; the terminal warp keeps the braking out of the 0.1 m
   // ball where the judge scores the angular rate (docs/sim.md, "Benchmark"). One-segment legs
-  // (open space) fly the envelope profile with the straight_* limits (docs/pipeline.md).
+  // (open space) fly the envelope profile with the straight_leg limits (docs/pipeline.md).
   double radius_m = 0.6;
   double max_speed_m_s = 10.0;
   double max_acceleration_m_s2 = 8.0;
@@ -60,12 +60,7 @@ struct FlightOptions {
   double trajectory_max_body_rate_rad_s = 3.0;  // PipelineOptions::trajectory_max_body_rate_rad_s
   double thrust_limit_fraction = 1.0;           // PipelineOptions::thrust_limit_fraction
   bool straight_legs = true;                    // PipelineOptions::straight_legs
-  double straight_max_speed_m_s = 14.0;         // PipelineOptions::straight_max_speed_m_s
-  double straight_max_tilt_rad = 0.9948376736367679;  // 57°, PipelineOptions::straight_max_tilt_rad
-  double straight_thrust_fraction = 0.9;              // PipelineOptions::straight_thrust_fraction
-  double straight_min_ramp_s = 0.25;                  // PipelineOptions::straight_min_ramp_s
-  double straight_max_body_rate_rad_s = 6.0;        // PipelineOptions::straight_max_body_rate_rad_s
-  double straight_final_ramp_s = 0.9;               // PipelineOptions::straight_final_ramp_s
+  traj::StraightLegOptions straight_leg;        // PipelineOptions::straight_leg
   double straight_terminal_time_constant_s = 0.75;  // PipelineOptions::straight_terminal_...
   // SafeguardOptions::potential_field, for every pipeline.
   bool potential_field = false;

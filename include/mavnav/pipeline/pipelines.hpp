@@ -27,6 +27,7 @@
 #include "mavnav/plan/planner.hpp"
 #include "mavnav/sim/mission.hpp"
 #include "mavnav/traj/min_snap.hpp"
+#include "mavnav/traj/straight_leg.hpp"
 #include "mavnav/traj/trajectory.hpp"
 
 namespace mavnav::pipeline {
@@ -64,14 +65,10 @@ struct PipelineOptions {
   double thrust_limit_fraction = 1.0;
   // A path that is one straight segment (open space: start and goal see each other) is flown on
   // traj::straight_leg_trajectory — the thrust/tilt envelope along the segment held, not minimum
-  // snap — with these limits; false: minimum snap for every path.
+  // snap — with the limits of `straight_leg` (its radius and vehicle are this pipeline's);
+  // false: minimum snap for every path.
   bool straight_legs = false;
-  double straight_max_speed_m_s = 14.0;
-  double straight_max_tilt_rad = 0.9948376736367679;  // 57°
-  double straight_thrust_fraction = 0.9;
-  double straight_min_ramp_s = 0.25;
-  double straight_max_body_rate_rad_s = 6.0;
-  double straight_final_ramp_s = 0.9;
+  traj::StraightLegOptions straight_leg;
   // Terminal warp time constant of these legs (terminal_time_constant_s for minimum snap).
   double straight_terminal_time_constant_s = 0.75;
   VehicleParams vehicle;

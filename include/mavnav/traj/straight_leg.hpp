@@ -19,26 +19,27 @@
 
 namespace mavnav::traj {
 
+// Defaults: the values tuned on t4.1 (docs/sim.md), which `mavnav fly` flies.
 struct StraightLegOptions {
   double max_speed_m_s = 14.0;
   // The envelope the profile may use; what is left (60° and the full thrust are the controller's
   // and the rotors' ends) is the feedback's margin for tracking errors, drag and rotor lag.
-  double max_tilt_rad = 0.9599310885968813;  // 55°
-  double thrust_limit_fraction = 0.85;
+  double max_tilt_rad = 0.9948376736367679;  // 57°
+  double thrust_limit_fraction = 0.9;
   // Rotor drag the controller compensates while accelerating, as a deceleration per unit speed
   // (m/s² per m/s), charged at half the speed limit: ≈ k_d·n·ω_hover/m = 0.17 for the Firefly.
   double drag_per_speed_s = 0.17;
   // Each change of acceleration takes at least this long (smoothstep ramp; its peak jerk is
   // 1.5·Δa/ramp), and long enough that the body rate |ȷ⊥|/|a + g| stays ≤ max_body_rate.
-  double min_ramp_s = 0.3;
-  double max_body_rate_rad_s = 3.0;
+  double min_ramp_s = 0.25;
+  double max_body_rate_rad_s = 6.0;
   // The last ramp, from braking back to rest, takes at least this long: the vehicle arrives on
   // a glide (distance to go ∝ time to go⁴) instead of pitching back hard at the goal, where the
   // judge scores the angular rate.
-  double min_final_ramp_s = 0.5;
-  double yaw_rad = 0.0;  // held
-  double clearance_radius_m = 0.5;
-  VehicleParams vehicle;
+  double min_final_ramp_s = 0.9;
+  double yaw_rad = 0.0;             // held
+  double clearance_radius_m = 0.5;  // set by the pipeline to its radius
+  VehicleParams vehicle;            // set by the pipeline to its vehicle
 };
 
 // Accelerations along `direction` (unit) the envelope allows: starting (thrust along +direction
