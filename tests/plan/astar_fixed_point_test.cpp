@@ -12,9 +12,11 @@
 #include <functional>
 #include <limits>
 #include <queue>
+#include <string>
 #include <utility>
 #include <vector>
 
+#include "heap_reference.hpp"
 #include "mavnav/map/generate.hpp"
 #include "mavnav/plan/grid_search.hpp"
 
@@ -135,23 +137,15 @@ void check_integer_keys(int width_log2, std::uint64_t span, std::uint64_t seed) 
         heap.push(item);
         live.push_back(item);
       } else {
-        const auto best = std::min_element(live.begin(), live.end(), KeyedFirst{});
-        const Keyed expected = *best;
-        live.erase(best);
-        ASSERT_FALSE(heap.empty());
-        const Keyed got = heap.pop();
-        ASSERT_EQ(got.id, expected.id) << "width 2^" << width_log2 << " step " << step;
-        ASSERT_EQ(got.f, expected.f);
+        Keyed got{};
+        testing::pop_live_minimum(
+            heap, live, KeyedFirst{}, got,
+            "width 2^" + std::to_string(width_log2) + " step " + std::to_string(step));
+        if (::testing::Test::HasFatalFailure()) return;
         last = got.f;
       }
     }
-    while (!live.empty()) {
-      const auto best = std::min_element(live.begin(), live.end(), KeyedFirst{});
-      const Keyed expected = *best;
-      live.erase(best);
-      ASSERT_EQ(heap.pop().id, expected.id);
-    }
-    EXPECT_TRUE(heap.empty());
+    testing::drain_in_order(heap, live, KeyedFirst{});
   }
 }
 

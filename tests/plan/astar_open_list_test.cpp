@@ -7,8 +7,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <string>
 #include <vector>
 
+#include "heap_reference.hpp"
 #include "mavnav/map/generate.hpp"
 #include "mavnav/plan/grid_search.hpp"
 
@@ -46,23 +48,15 @@ void check_interleaved(double width, double key_span, bool monotone, std::uint64
         heap.push(item);
         live.push_back(item);
       } else {
-        const auto best = std::min_element(live.begin(), live.end(), Lower{});
-        const Item expected = *best;
-        live.erase(best);
-        ASSERT_FALSE(heap.empty());
-        const Item got = heap.pop();
-        ASSERT_EQ(got.id, expected.id) << "width " << width << " step " << step;
-        ASSERT_EQ(got.f, expected.f);
+        Item got{};
+        testing::pop_live_minimum(
+            heap, live, Lower{}, got,
+            "width " + std::to_string(width) + " step " + std::to_string(step));
+        if (::testing::Test::HasFatalFailure()) return;
         last = got.f;
       }
     }
-    while (!live.empty()) {
-      const auto best = std::min_element(live.begin(), live.end(), Lower{});
-      const Item expected = *best;
-      live.erase(best);
-      ASSERT_EQ(heap.pop().id, expected.id);
-    }
-    EXPECT_TRUE(heap.empty());
+    testing::drain_in_order(heap, live, Lower{});
   }
 }
 

@@ -1,0 +1,41 @@
+// Linear-scan reference for the planners' open lists (BucketedHeap with double or integer keys):
+// a pop must return the minimum, under the heap's own order, of the entries pushed and not yet
+// popped. Items need `f` and a unique `id`.
+#pragma once
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <string>
+#include <vector>
+
+namespace mavnav::plan::testing {
+
+// Pops `heap` once into `got` and checks it against the minimum of `live`, which loses that entry.
+// Callers stop on HasFatalFailure().
+template <class Heap, class Item, class Less>
+void pop_live_minimum(Heap& heap, std::vector<Item>& live, Less less, Item& got,
+                      const std::string& context) {
+  const auto best = std::min_element(live.begin(), live.end(), less);
+  const Item expected = *best;
+  live.erase(best);
+  ASSERT_FALSE(heap.empty()) << context;
+  got = heap.pop();
+  ASSERT_EQ(got.id, expected.id) << context;
+  ASSERT_EQ(got.f, expected.f) << context;
+}
+
+// Pops everything left: the same order as sorting `live`, and the heap ends empty.
+template <class Heap, class Item, class Less>
+void drain_in_order(Heap& heap, std::vector<Item>& live, Less less) {
+  while (!live.empty()) {
+    const auto best = std::min_element(live.begin(), live.end(), less);
+    const Item expected = *best;
+    live.erase(best);
+    ASSERT_FALSE(heap.empty());
+    ASSERT_EQ(heap.pop().id, expected.id);
+  }
+  EXPECT_TRUE(heap.empty());
+}
+
+}  // namespace mavnav::plan::testing
