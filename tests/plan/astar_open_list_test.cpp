@@ -103,6 +103,7 @@ TEST(AstarOpenList, FourAryHeapAssignFromHeapifies) {
   FourAryHeap<Item, Lower> heap;
   for (const int n : {0, 1, 2, 5, 17, 1000}) {
     std::vector<Item> items;
+    items.reserve(static_cast<std::size_t>(n));
     for (int i = 0; i < n; ++i) {
       items.push_back({std::floor(rng.uniform() * 50.0), static_cast<std::uint32_t>(i)});
     }
