@@ -29,8 +29,13 @@ struct FlyArgs {
   std::string log;
   std::string view;
   pipeline::FlightOptions flight;
-  double max_tilt_deg = 45.0;       // --max-tilt, into flight.trajectory_max_tilt_rad
-  double straight_tilt_deg = 57.0;  // --straight-tilt, into flight.straight_leg.max_tilt_rad
+  double max_tilt_deg = 45.0;         // --max-tilt, into flight.trajectory_max_tilt_rad
+  double straight_tilt_deg = 62.0;    // --straight-tilt, into flight.straight_leg.max_tilt_rad
+  double controller_tilt_deg = 65.0;  // --controller-tilt, into flight.controller.max_tilt_rad
+  double controller_kp = 6.0;         // --controller-kp, into flight.controller.position
+  double controller_kv = 4.7;         // --controller-kv, into flight.controller.velocity
+  double controller_kp_z = 6.0;       // --controller-kp-z, into flight.controller.position.z
+  double controller_kv_z = 4.7;       // --controller-kv-z, into flight.controller.velocity.z
   bool no_straight_legs = false;
   bool compare = false;
   bool no_emergency_stop = false;
@@ -345,6 +350,10 @@ Runner add_fly_command(CLI::App& app) {
   cmd->add_option("--straight-thrust", args->flight.straight_leg.thrust_limit_fraction,
                   "mavnav: share of the maximum thrust one-segment legs may use")
       ->capture_default_str();
+  cmd->add_option("--straight-brake-thrust",
+                  args->flight.straight_leg.braking_thrust_limit_fraction,
+                  "mavnav: share of the maximum thrust one-segment legs may brake with")
+      ->capture_default_str();
   cmd->add_option("--straight-rate", args->flight.straight_leg.max_body_rate_rad_s,
                   "mavnav: body-rate limit of one-segment legs (rad/s)")
       ->capture_default_str();
@@ -354,6 +363,21 @@ Runner add_fly_command(CLI::App& app) {
   cmd->add_option(
          "--straight-warp", args->flight.straight_terminal_time_constant_s,
          "mavnav: terminal warp U of one-segment legs (s; --terminal-warp 0 turns both off)")
+      ->capture_default_str();
+  cmd->add_option("--controller-tilt", args->controller_tilt_deg,
+                  "mavnav: the position controller's tilt clamp (degrees; classic keeps 60)")
+      ->capture_default_str();
+  cmd->add_option("--controller-kp", args->controller_kp,
+                  "mavnav: the position controller's position gain (N/m, all axes)")
+      ->capture_default_str();
+  cmd->add_option("--controller-kv", args->controller_kv,
+                  "mavnav: the position controller's velocity gain (N·s/m, all axes)")
+      ->capture_default_str();
+  cmd->add_option("--controller-kp-z", args->controller_kp_z,
+                  "mavnav: the position controller's vertical position gain (N/m)")
+      ->capture_default_str();
+  cmd->add_option("--controller-kv-z", args->controller_kv_z,
+                  "mavnav: the position controller's vertical velocity gain (N·s/m)")
       ->capture_default_str();
   cmd->add_option("--straight-ramp", args->flight.straight_leg.min_ramp_s,
                   "mavnav: shortest acceleration ramp of one-segment legs (s)")
@@ -407,11 +431,35 @@ Runner add_fly_command(CLI::App& app) {
       throw UsageError("--straight-tilt: expected more than 0 and less than 80 degrees");
     }
     args->flight.straight_leg.max_tilt_rad = args->straight_tilt_deg * 0.017453292519943295;
+    if (!std::isfinite(args->controller_tilt_deg) || args->controller_tilt_deg <= 0 ||
+        args->controller_tilt_deg >= 80) {
+      throw UsageError("--controller-tilt: expected more than 0 and less than 80 degrees");
+    }
+    args->flight.controller.max_tilt_rad = args->controller_tilt_deg * 0.017453292519943295;
+    if (!std::isfinite(args->controller_kp) || args->controller_kp <= 0 ||
+        args->controller_kp > 100 || !std::isfinite(args->controller_kv) ||
+        args->controller_kv <= 0 || args->controller_kv > 100) {
+      throw UsageError("--controller-kp/--controller-kv: expected more than 0, at most 100");
+    }
+    args->flight.controller.position.setConstant(args->controller_kp);
+    args->flight.controller.velocity.setConstant(args->controller_kv);
+    if (!std::isfinite(args->controller_kp_z) || args->controller_kp_z <= 0 ||
+        args->controller_kp_z > 100 || !std::isfinite(args->controller_kv_z) ||
+        args->controller_kv_z <= 0 || args->controller_kv_z > 100) {
+      throw UsageError("--controller-kp-z/--controller-kv-z: expected more than 0, at most 100");
+    }
+    args->flight.controller.position.z() = args->controller_kp_z;
+    args->flight.controller.velocity.z() = args->controller_kv_z;
     if (args->no_straight_legs) args->flight.straight_legs = false;
     if (!std::isfinite(args->flight.straight_leg.thrust_limit_fraction) ||
         args->flight.straight_leg.thrust_limit_fraction <= 0 ||
         args->flight.straight_leg.thrust_limit_fraction > 1) {
       throw UsageError("--straight-thrust: expected more than 0, at most 1");
+    }
+    if (!std::isfinite(args->flight.straight_leg.braking_thrust_limit_fraction) ||
+        args->flight.straight_leg.braking_thrust_limit_fraction <= 0 ||
+        args->flight.straight_leg.braking_thrust_limit_fraction > 1) {
+      throw UsageError("--straight-brake-thrust: expected more than 0, at most 1");
     }
     if (!std::isfinite(args->flight.straight_leg.min_ramp_s) ||
         args->flight.straight_leg.min_ramp_s < 0.05 || args->flight.straight_leg.min_ramp_s > 5) {

@@ -39,6 +39,7 @@ sim::MissionConfig flight_config(const FlightOptions& options, const MissionWorl
   config.safeguard.horizon_s = 0.2;
   config.safeguard.potential_field = options.potential_field;
   config.safeguard.emergency_stop = options.emergency_stop.value_or(options.pipeline != "classic");
+  if (options.pipeline == "mavnav") config.gains = options.controller;
   return config;
 }
 

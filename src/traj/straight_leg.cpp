@@ -115,7 +115,8 @@ AlongPathLimits along_path_limits(const Eigen::Vector3d& direction, double speed
   // feed-forward adds it); braking, the drag helps and is not counted.
   l.accelerate_m_s2 = std::max(0.0, largest_acceleration(direction, thrust, o.max_tilt_rad, mass) -
                                         o.drag_per_speed_s * speed_m_s);
-  l.brake_m_s2 = largest_acceleration(-direction, thrust, o.max_tilt_rad, mass);
+  l.brake_m_s2 = largest_acceleration(
+      -direction, o.vehicle.max_thrust_n() * o.braking_thrust_limit_fraction, o.max_tilt_rad, mass);
   return l;
 }
 
@@ -126,8 +127,9 @@ TrajectoryResult straight_leg_trajectory(const Eigen::Vector3d& from, const Eige
   if (!from.allFinite() || !to.allFinite() || !std::isfinite(o.yaw_rad)) {
     throw Error(ErrorKind::kBadInput, "straight leg: points and yaw must be finite");
   }
-  for (const double v : {o.max_speed_m_s, o.max_tilt_rad, o.thrust_limit_fraction, o.min_ramp_s,
-                         o.max_body_rate_rad_s, o.min_final_ramp_s}) {
+  for (const double v :
+       {o.max_speed_m_s, o.max_tilt_rad, o.thrust_limit_fraction, o.braking_thrust_limit_fraction,
+        o.min_ramp_s, o.max_body_rate_rad_s, o.min_final_ramp_s}) {
     if (!(v > 0.0) || !std::isfinite(v)) {
       throw Error(ErrorKind::kBadInput,
                   "straight leg: speed, tilt, thrust fraction, ramp and body rate must be positive "

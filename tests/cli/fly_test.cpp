@@ -142,6 +142,11 @@ TEST(Fly, BadArgumentsExitTwo) {
   EXPECT_EQ(test::run_cli("fly --task t4.1 --emergency-stop --no-emergency-stop").exit_code, 2);
   EXPECT_EQ(test::run_cli("fly --task t4.1 --terminal-warp -1").exit_code, 2);
   EXPECT_EQ(test::run_cli("fly --task t4.1 --segment 0").exit_code, 2);
+  EXPECT_EQ(test::run_cli("fly --task t4.1 --controller-tilt 85").exit_code, 2);
+  EXPECT_EQ(test::run_cli("fly --task t4.1 --straight-brake-thrust 0").exit_code, 2);
+  EXPECT_EQ(test::run_cli("fly --task t4.1 --straight-brake-thrust 1.1").exit_code, 2);
+  EXPECT_EQ(test::run_cli("fly --task t4.1 --controller-kp 0").exit_code, 2);
+  EXPECT_EQ(test::run_cli("fly --task t4.1 --controller-kv-z -1").exit_code, 2);
 }
 
 }  // namespace

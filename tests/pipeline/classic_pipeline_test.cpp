@@ -1,6 +1,9 @@
-// The `classic` pipeline (the seed report's flight): its legs and a whole empty-world task.
+// The `classic` pipeline (the seed report's flight): its legs and a whole empty-world task, and
+// the controller each pipeline's flights get (`classic` and `straight` the default gains: the
+// baseline must fly as before).
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <iostream>
 
@@ -125,6 +128,22 @@ TEST(Flight, UnknownPipelineIsBadInput) {
   FlightOptions options;
   options.pipeline = "magic";
   EXPECT_THROW(fly(m, world, options), Error);
+}
+
+TEST(FlightConfig, OnlyMavnavGetsItsOwnController) {
+  const sim::Mission m = sim::make_task("t4.1");
+  const MissionWorld world(m, ".");
+  FlightOptions options;
+  const sim::LeeGains defaults;
+  options.pipeline = "mavnav";
+  EXPECT_NEAR(flight_config(options, world).gains.max_tilt_rad, 65.0 * M_PI / 180.0, 1e-12);
+  for (const char* baseline : {"classic", "straight"}) {
+    options.pipeline = baseline;
+    const sim::LeeGains g = flight_config(options, world).gains;
+    EXPECT_EQ(g.max_tilt_rad, defaults.max_tilt_rad) << baseline;
+    EXPECT_EQ(g.position, defaults.position) << baseline;
+    EXPECT_EQ(g.velocity, defaults.velocity) << baseline;
+  }
 }
 
 }  // namespace

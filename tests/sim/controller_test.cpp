@@ -161,6 +161,22 @@ TEST(Controller, DragFeedForwardCancelsTheRotorDrag) {
   EXPECT_LT(std::abs(lag(true)), 0.02);
 }
 
+TEST(Controller, TiltClampFollowsTheGains) {
+  // A 100 m horizontal step asks for far more than any clamp: the commanded thrust axis then
+  // lies exactly on the clamp (tan θ = horizontal / vertical).
+  const VehicleParams v;
+  for (const double clamp_deg : {60.0, 65.0}) {
+    LeeGains gains;
+    gains.max_tilt_rad = clamp_deg * M_PI / 180.0;
+    const LeeController c(v, gains);
+    RigidBodyState s;
+    Setpoint sp;
+    sp.position = {100.0, 0.0, 0.0};
+    const Eigen::Vector3d a = c.compute(s, sp).commanded_acceleration;
+    EXPECT_NEAR(std::atan2(a.head<2>().norm(), a.z()), gains.max_tilt_rad, 1e-12) << clamp_deg;
+  }
+}
+
 TEST(MinimumJerkLine, RestToRestWithPeakSpeedAtMidpoint) {
   const Eigen::Vector3d a(0, 0, 1), b(20, 0, 9);
   const double length = (b - a).norm();

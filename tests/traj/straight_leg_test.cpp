@@ -23,23 +23,33 @@ StraightLegOptions no_drag() {
 }
 
 // Horizontal flight: tilt atan(a/g) ≤ θ gives a ≤ g·tan θ; thrust m·√(a² + g²) ≤ F gives
-// a ≤ √((F/m)² − g²). Straight up: a ≤ F/m − g; braking that climb the thrust eases off to its
-// floor, 0.3·g.
+// a ≤ √((F/m)² − g²), F the accelerating or the braking share of the thrust. Straight up:
+// a ≤ F/m − g; braking that climb the thrust eases off to its floor, 0.3·g. Straight down the
+// other way round: accelerating at 0.7·g, braking at F_brake/m − g.
 TEST(AlongPathLimits, ClosedFormsForHorizontalAndVertical) {
   StraightLegOptions o = no_drag();
-  const double f_over_m =
-      o.vehicle.max_thrust_n() * o.thrust_limit_fraction / o.vehicle.total_mass_kg();
-  const double horizontal =
-      std::min(kG * std::tan(o.max_tilt_rad), std::sqrt(f_over_m * f_over_m - kG * kG));
+  o.thrust_limit_fraction = 0.9;
+  o.braking_thrust_limit_fraction = 0.8;
+  const double f_over_m = o.vehicle.max_thrust_n() * 0.9 / o.vehicle.total_mass_kg();
+  const double brake_f_over_m = o.vehicle.max_thrust_n() * 0.8 / o.vehicle.total_mass_kg();
   const AlongPathLimits h = along_path_limits(Eigen::Vector3d::UnitX(), 0.0, o);
-  EXPECT_NEAR(h.accelerate_m_s2, horizontal, 1e-6);
-  EXPECT_NEAR(h.brake_m_s2, horizontal, 1e-6);
+  EXPECT_NEAR(h.accelerate_m_s2,
+              std::min(kG * std::tan(o.max_tilt_rad), std::sqrt(f_over_m * f_over_m - kG * kG)),
+              1e-6);
+  EXPECT_NEAR(
+      h.brake_m_s2,
+      std::min(kG * std::tan(o.max_tilt_rad), std::sqrt(brake_f_over_m * brake_f_over_m - kG * kG)),
+      1e-6);
   const AlongPathLimits up = along_path_limits(Eigen::Vector3d::UnitZ(), 0.0, o);
   EXPECT_NEAR(up.accelerate_m_s2, f_over_m - kG, 1e-6);
   EXPECT_NEAR(up.brake_m_s2, 0.7 * kG, 1e-6);  // the thrust stays ≥ 0.3 of the weight
+  const AlongPathLimits down = along_path_limits(-Eigen::Vector3d::UnitZ(), 0.0, o);
+  EXPECT_NEAR(down.accelerate_m_s2, 0.7 * kG, 1e-6);
+  EXPECT_NEAR(down.brake_m_s2, brake_f_over_m - kG, 1e-6);
   // Tight thrust binds before the tilt: 60° needs |f| = 2g horizontally.
   o.max_tilt_rad = 60.0 * kDeg;
   o.thrust_limit_fraction = 0.7;
+  o.braking_thrust_limit_fraction = 0.7;
   const double tight = o.vehicle.max_thrust_n() * 0.7 / o.vehicle.total_mass_kg();
   EXPECT_NEAR(along_path_limits(Eigen::Vector3d::UnitY(), 0.0, o).accelerate_m_s2,
               std::sqrt(tight * tight - kG * kG), 1e-6);
@@ -95,6 +105,11 @@ TEST(StraightLeg, RestToRestOnTheSegmentWithinTheEnvelope) {
       const Flat fl = flat(s);
       EXPECT_LE(mass * fl.f.norm(),
                 o.vehicle.max_thrust_n() * o.thrust_limit_fraction * (1 + 1e-6));
+      if (s.acceleration.dot(u) < 0.0) {
+        EXPECT_LE(mass * fl.f.norm(),
+                  o.vehicle.max_thrust_n() * o.braking_thrust_limit_fraction * (1 + 1e-6))
+            << "braking at " << time;
+      }
       EXPECT_LE(std::atan2(fl.f.head<2>().norm(), fl.f.z()), o.max_tilt_rad + 1e-6);
       EXPECT_LE(fl.body_rate, o.max_body_rate_rad_s * (1 + 1e-6));
       // Continuous acceleration and jerk: no jump between samples 0.1 ms apart (jerk ≤ 100 m/s³,
@@ -160,6 +175,9 @@ TEST(StraightLeg, DegenerateAndBadInput) {
             TrajectoryStatus::kInfeasible);
   StraightLegOptions bad;
   bad.min_ramp_s = 0.0;
+  EXPECT_THROW((void)straight_leg_trajectory({0, 0, 1}, {5, 0, 1}, nullptr, bad), Error);
+  bad = {};
+  bad.braking_thrust_limit_fraction = 0.0;
   EXPECT_THROW((void)straight_leg_trajectory({0, 0, 1}, {5, 0, 1}, nullptr, bad), Error);
   bad = {};
   bad.max_tilt_rad = 2.0;

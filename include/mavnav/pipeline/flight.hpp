@@ -19,6 +19,7 @@
 #include "mavnav/map/distance_field.hpp"
 #include "mavnav/map/voxel_grid.hpp"
 #include "mavnav/pipeline/pipelines.hpp"
+#include "mavnav/sim/controller.hpp"
 #include "mavnav/sim/mission.hpp"
 
 namespace mavnav::pipeline {
@@ -61,7 +62,17 @@ struct FlightOptions {
   double thrust_limit_fraction = 1.0;           // PipelineOptions::thrust_limit_fraction
   bool straight_legs = true;                    // PipelineOptions::straight_legs
   traj::StraightLegOptions straight_leg;        // PipelineOptions::straight_leg
-  double straight_terminal_time_constant_s = 0.75;  // PipelineOptions::straight_terminal_...
+  double straight_terminal_time_constant_s = 0.5;  // PipelineOptions::straight_terminal_...
+  // The controller of the `mavnav` flights: sim::LeeGains with the tilt clamp at 65° (RotorS'
+  // Lee controller has none; 60° is our default): the one-segment legs plan up to 62°, and the
+  // attitude transients of their acceleration/braking flips overshoot by a few degrees.
+  // `classic` and `straight` always fly with sim::LeeGains{}: the baseline stays the report's
+  // method.
+  sim::LeeGains controller = [] {
+    sim::LeeGains gains;
+    gains.max_tilt_rad = 1.1344640137963142;  // 65°
+    return gains;
+  }();
   // SafeguardOptions::potential_field, for every pipeline.
   bool potential_field = false;
   // SafeguardOptions::emergency_stop; unset: on for `mavnav` and `straight`, off for `classic`,

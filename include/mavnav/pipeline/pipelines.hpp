@@ -70,7 +70,7 @@ struct PipelineOptions {
   bool straight_legs = false;
   traj::StraightLegOptions straight_leg;
   // Terminal warp time constant of these legs (terminal_time_constant_s for minimum snap).
-  double straight_terminal_time_constant_s = 0.75;
+  double straight_terminal_time_constant_s = 0.5;
   VehicleParams vehicle;
 };
 

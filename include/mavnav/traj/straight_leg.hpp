@@ -22,10 +22,15 @@ namespace mavnav::traj {
 // Defaults: the values tuned on t4.1 (docs/sim.md), which `mavnav fly` flies.
 struct StraightLegOptions {
   double max_speed_m_s = 14.0;
-  // The envelope the profile may use; what is left (60° and the full thrust are the controller's
-  // and the rotors' ends) is the feedback's margin for tracking errors, drag and rotor lag.
-  double max_tilt_rad = 0.9948376736367679;  // 57°
+  // The envelope the profile may use; what is left (`mavnav fly` clamps the controller's tilt at
+  // 65°; the full thrust is the rotors' end) is the feedback's margin for tracking errors, drag
+  // and rotor lag.
+  double max_tilt_rad = 1.0821041362364843;  // 62°
   double thrust_limit_fraction = 0.9;
+  // The same share while braking. Braking a descent is where the thrust binds, while the vehicle
+  // is still pitching back from the acceleration: rotors at their maximum then leave no torque
+  // margin and the vehicle sags below the line, which it unwinds on the soft position loop.
+  double braking_thrust_limit_fraction = 0.85;
   // Rotor drag the controller compensates while accelerating, as a deceleration per unit speed
   // (m/s² per m/s), charged at half the speed limit: ≈ k_d·n·ω_hover/m = 0.17 for the Firefly.
   double drag_per_speed_s = 0.17;
@@ -44,7 +49,8 @@ struct StraightLegOptions {
 
 // Accelerations along `direction` (unit) the envelope allows: starting (thrust along +direction
 // plus the drag at `speed`) and braking (−direction), with the thrust kept between 0.3·weight and
-// thrust_limit_fraction·max. Both > 0 unless the vehicle cannot hover.
+// thrust_limit_fraction·max (braking_thrust_limit_fraction·max when braking). Both > 0 unless the
+// vehicle cannot hover.
 struct AlongPathLimits {
   double accelerate_m_s2 = 0.0;
   double brake_m_s2 = 0.0;
