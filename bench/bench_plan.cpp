@@ -4,7 +4,8 @@
 //   (mean, median, p99; the thread's CPU clock, as the machine is shared), expansions per scenario
 //   and per second, scenarios whose length misses the published optimum (astar/jps; must be 0) and
 //   the time ratio to astar on the same scenarios (of the means, and the median and p99 of the
-//   per-query ratios).
+//   per-query ratios); for theta also its line-of-sight tests per query and those of them that
+//   its shortcuts (sum test, cell and voxel walks) left to DistanceField::segment_clear.
 // - EuRoC power plant (data/euroc_power_plant_2015.bt, r = 0.5 m): 200 random connected queries
 //   (centre clearance ≥ r, one component, ≥ 10 m apart, SplitMix64 seed 2015), same counters.
 //
@@ -145,6 +146,9 @@ void BM_Queries(benchmark::State& state, const std::string& set, const std::stri
     (void)search->plan(warm);
   }
   std::int64_t expanded = 0;
+  std::int64_t sight_checks = 0;
+  std::int64_t sight_walks = 0;
+  auto* theta = dynamic_cast<mavnav::plan::LazyThetaStar*>(search.get());
   int wrong = 0;
   int failed = 0;
   std::vector<double> ms;
@@ -160,6 +164,10 @@ void BM_Queries(benchmark::State& state, const std::string& set, const std::stri
       ms.push_back(thread_cpu_ms() - t0);
       benchmark::DoNotOptimize(r.length_m);
       expanded += r.stats.expanded;
+      if (theta != nullptr) {
+        sight_checks += theta->last_sight_checks();
+        sight_walks += theta->last_sight_walks();
+      }
       if (r.status != PlanStatus::kOk) ++failed;
       if (planner != "theta" && query.optimal_length >= 0.0 &&
           (r.status != PlanStatus::kOk ||
@@ -179,6 +187,11 @@ void BM_Queries(benchmark::State& state, const std::string& set, const std::stri
   state.counters["expanded_per_query"] = double(expanded) / n;
   state.counters["expansions_per_s"] = double(expanded) / std::max(total_ms * 1e-3, 1e-12);
   if (planner != "theta") state.counters["not_optimal"] = wrong;
+  if (theta != nullptr) {
+    // Line-of-sight tests per query, and those the shortcuts left to segment_clear.
+    state.counters["sight_checks_per_query"] = double(sight_checks) / n;
+    state.counters["sight_walks_per_query"] = double(sight_walks) / n;
+  }
   if (planner == "astar") {
     astar_ms()[set] = total_ms / n;
     astar_query_ms()[set] = ms;

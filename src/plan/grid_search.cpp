@@ -20,24 +20,6 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr int kBucketWidthLog2 = 25;
 static_assert(FixedPointCosts::kUnitsPerVoxel >> kBucketWidthLog2 == 64);
 
-// Division of 32-bit numbers by a fixed divisor d as one 64×64→128-bit multiplication: with
-// M = ⌊(2^64 − 1)/d⌋ + 1, ⌊n/d⌋ = ⌊M·n / 2^64⌋ for every n < 2^32 and 2 ≤ d < 2^32 (Lemire, Kaser
-// and Kurz, "Faster remainder by direct computation", 2019). A 32-bit div costs several times as
-// much, and the search needs two per expansion to turn a voxel index into coordinates.
-class FixedDivisor {
- public:
-  explicit FixedDivisor(std::uint32_t d) : divisor_(d), multiplier_(~std::uint64_t{0} / d + 1) {}
-  [[nodiscard]] std::uint32_t quotient(std::uint32_t n) const {
-    __extension__ using Wide = unsigned __int128;
-    return static_cast<std::uint32_t>((static_cast<Wide>(multiplier_) * n) >> 64);
-  }
-  [[nodiscard]] std::uint32_t divisor() const { return divisor_; }
-
- private:
-  std::uint32_t divisor_;
-  std::uint64_t multiplier_;
-};
-
 std::string metres(double v) {
   std::ostringstream s;
   s << std::fixed << std::setprecision(2) << v << " m";
