@@ -5,6 +5,7 @@
 
 #include <array>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <string>
 
@@ -15,6 +16,17 @@ namespace mavnav::test {
 
 inline std::filesystem::path shared_data(const std::string& relative) {
   return std::filesystem::path(MAVNAV_SHARED_DATA_DIR) / relative;
+}
+
+// True under the sanitizer build (CI's asan leg sets MAVNAV_SANITIZED): tests shrink their work
+// there.
+inline bool sanitized() {
+  return std::getenv("MAVNAV_SANITIZED") != nullptr;
+}
+
+// The power plant map bundled in the repository's data folder.
+inline std::string bundled_power_plant_map() {
+  return (std::filesystem::path(MAVNAV_SOURCE_DIR) / "data/euroc_power_plant_2015.bt").string();
 }
 
 inline std::filesystem::path repo_path(const std::string& relative) {

@@ -15,7 +15,6 @@
 namespace mavnav::plan {
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
 // Open-list bucket width: 2^25 cost units = 1/64 voxel.
 constexpr int kBucketWidthLog2 = 25;
 static_assert(FixedPointCosts::kUnitsPerVoxel >> kBucketWidthLog2 == 64);

@@ -52,7 +52,6 @@
 namespace mavnav::plan {
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr std::uint32_t kStartBit = 1U << 26;
 constexpr std::uint32_t kAllMoves = (1U << 26) - 1;
 constexpr int kStepBits = 27;

@@ -38,8 +38,6 @@ namespace og = ompl::geometric;
 namespace mavnav::plan {
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
-
 // OMPL's default output handler prints to the console; the library never prints. Set once per
 // process before the first OMPL object exists, so concurrent planners never race on it.
 void silence_ompl() {
@@ -205,7 +203,7 @@ class SeededInformedSampler : public ob::InformedSampler {
   }
 
   bool sampleUniform(ob::State* state, const ob::Cost& max_cost) override {
-    return sample(state, -kInf, max_cost.value());
+    return sample(state, -std::numeric_limits<double>::infinity(), max_cost.value());
   }
   bool sampleUniform(ob::State* state, const ob::Cost& min_cost,
                      const ob::Cost& max_cost) override {
@@ -225,7 +223,7 @@ class SeededInformedSampler : public ob::InformedSampler {
   }
   // Volume of {x : |x − start| + |x − goal| ≤ c}: semi-axes c/2 and √(c² − d²)/2 (twice).
   [[nodiscard]] double spheroid_measure(double c) const {
-    if (!std::isfinite(c)) return kInf;
+    if (!std::isfinite(c)) return std::numeric_limits<double>::infinity();
     if (c <= focal_distance_) return 0.0;
     return std::numbers::pi / 6.0 * c * (c * c - focal_distance_ * focal_distance_);
   }

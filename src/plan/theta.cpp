@@ -8,7 +8,6 @@
 namespace mavnav::plan {
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
 // Open-list bucket width (voxels of f), as in astar.
 constexpr double kBucketWidth = 0.015625;
 

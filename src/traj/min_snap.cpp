@@ -15,7 +15,6 @@
 namespace mavnav::traj {
 namespace {
 
-constexpr double kGravity = 9.81;  // as in RotorS
 constexpr int kMaxDerivative = 6;
 constexpr int kMaxFree = kMaxDerivative;
 constexpr int kMaxEnd = kMaxDerivative + 1;

@@ -13,7 +13,6 @@
 namespace mavnav::traj {
 namespace {
 
-constexpr double kGravity = 9.81;  // as the simulator and min_snap
 // The thrust never drops below this share of the weight: near zero thrust the rotors have no
 // torque left to steer (and falling faster than this is never the way to a waypoint).
 constexpr double kMinSpecificForce = 0.3 * kGravity;

@@ -8,6 +8,7 @@
 #include <unordered_map>
 
 #include "mavnav/core/error.hpp"
+#include "mavnav/core/text.hpp"
 
 namespace mavnav::view {
 namespace {
@@ -122,14 +123,6 @@ void check_time_order(const CsvTable& table, double previous, double t, bool fir
         table.source(), table.line(),
         "time goes backwards (" + std::to_string(t) + " after " + std::to_string(previous) + ")");
   }
-}
-
-std::string format_number(double v, int decimals, const char* unit) {
-  std::ostringstream s;
-  s.setf(std::ios::fixed);
-  s.precision(decimals);
-  s << v << unit;
-  return s.str();
 }
 
 std::ifstream open_input(const std::filesystem::path& path) {

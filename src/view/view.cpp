@@ -180,14 +180,6 @@ std::string fill_template(const std::string& text,
   return out;
 }
 
-std::string format_number(double v, int decimals, const char* unit) {
-  std::ostringstream s;
-  s.setf(std::ios::fixed);
-  s.precision(decimals);
-  s << v << unit;
-  return s.str();
-}
-
 }  // namespace
 
 ViewerAssets load_viewer_assets(const std::filesystem::path& viewer_dir) {

@@ -8,10 +8,8 @@
 namespace mavnav {
 namespace {
 
-const std::string kMap = test::repo_path("data/euroc_power_plant_2015.bt").string();
-
 TEST(Cli, InfoJsonHasTheDocumentedKeys) {
-  const auto r = test::run_cli("info " + kMap + " --json --at 7,-17,1");
+  const auto r = test::run_cli("info " + test::bundled_power_plant_map() + " --json --at 7,-17,1");
   ASSERT_EQ(r.exit_code, 0) << r.out;
   const auto j = nlohmann::json::parse(r.out);
   for (const char* key : {"format", "resolution", "size", "bounds_min", "bounds_max", "free",
@@ -23,7 +21,7 @@ TEST(Cli, InfoJsonHasTheDocumentedKeys) {
 }
 
 TEST(Cli, BadInputExitsTwoWithAMessage) {
-  const auto nan = test::run_cli("info " + kMap + " --at 1,nan,2", true);
+  const auto nan = test::run_cli("info " + test::bundled_power_plant_map() + " --at 1,nan,2", true);
   EXPECT_EQ(nan.exit_code, 2);
   EXPECT_NE(nan.out.find("--at"), std::string::npos) << nan.out;
   const auto path = test::temp_path("bad.bt");
@@ -33,12 +31,15 @@ TEST(Cli, BadInputExitsTwoWithAMessage) {
   EXPECT_NE(truncated.out.find(path.string()), std::string::npos) << truncated.out;
   EXPECT_EQ(test::run_cli("info /nonexistent.bt").exit_code, 2);
   EXPECT_EQ(test::run_cli("frobnicate").exit_code, 2);
-  EXPECT_EQ(test::run_cli("info " + kMap + " --memory-limit-mb 1").exit_code, 2);
+  EXPECT_EQ(
+      test::run_cli("info " + test::bundled_power_plant_map() + " --memory-limit-mb 1").exit_code,
+      2);
   EXPECT_EQ(test::run_cli("gen volcano --seed 1 -o /tmp/x.bt").exit_code, 2);
 }
 
 TEST(Cli, PlanExitCodesFollowTheStatus) {
-  const auto ok = test::run_cli("plan " + kMap + " --start 0,0,1 --goal -14,-8,5 --json");
+  const auto ok = test::run_cli("plan " + test::bundled_power_plant_map() +
+                                " --start 0,0,1 --goal -14,-8,5 --json");
   ASSERT_EQ(ok.exit_code, 0) << ok.out;
   const auto j = nlohmann::json::parse(ok.out);
   EXPECT_EQ(j["status"], "ok");
@@ -46,19 +47,20 @@ TEST(Cli, PlanExitCodesFollowTheStatus) {
   EXPECT_EQ(j["waypoints"].back(), nlohmann::json({-14.0, -8.0, 5.0}));
   EXPECT_GE(j["min_clearance_m"].get<double>(), 0.5 - 1e-9);
   // Inside the ground layer: invalid query, exit 2, with the reason.
-  const auto ground = test::run_cli("plan " + kMap + " --start 0,0,0.1 --goal -14,-8,5 --json");
+  const auto ground = test::run_cli("plan " + test::bundled_power_plant_map() +
+                                    " --start 0,0,0.1 --goal -14,-8,5 --json");
   EXPECT_EQ(ground.exit_code, 2);
   EXPECT_EQ(nlohmann::json::parse(ground.out)["status"], "invalid_query");
-  const auto budget =
-      test::run_cli("plan " + kMap + " --start 0,0,1 --goal -14,-8,5 --max-expansions 10");
+  const auto budget = test::run_cli("plan " + test::bundled_power_plant_map() +
+                                    " --start 0,0,1 --goal -14,-8,5 --max-expansions 10");
   EXPECT_EQ(budget.exit_code, 4);
 }
 
 TEST(Cli, PlanWithTrajectoryWritesSetpoints) {
   const auto csv = test::temp_path("traj.csv");
-  const auto r =
-      test::run_cli("plan " + kMap + " --start 0,0,1 --goal -14,-8,5 --trajectory --json" +
-                    " --traj-out " + csv.string());
+  const auto r = test::run_cli("plan " + test::bundled_power_plant_map() +
+                               " --start 0,0,1 --goal -14,-8,5 --trajectory --json" +
+                               " --traj-out " + csv.string());
   ASSERT_EQ(r.exit_code, 0) << r.out;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["trajectory"]["status"], "ok");
@@ -68,16 +70,17 @@ TEST(Cli, PlanWithTrajectoryWritesSetpoints) {
   std::string header;
   std::getline(in, header);
   EXPECT_EQ(header, "t,x,y,z,vx,vy,vz,ax,ay,az,yaw");
-  EXPECT_EQ(
-      test::run_cli("plan " + kMap + " --start 0,0,1 --goal -14,-8,5 --simplify bogus").exit_code,
-      2);
+  EXPECT_EQ(test::run_cli("plan " + test::bundled_power_plant_map() +
+                          " --start 0,0,1 --goal -14,-8,5 --simplify bogus")
+                .exit_code,
+            2);
 }
 
 TEST(Cli, PlanSeedsAndParametrisesTheSamplers) {
 #ifndef MAVNAV_HAVE_OMPL
   GTEST_SKIP() << "built without OMPL (MAVNAV_WITH_OMPL=OFF)";
 #endif
-  const std::string query = "plan " + kMap +
+  const std::string query = "plan " + test::bundled_power_plant_map() +
                             " --start 0,0,1 --goal -14,-8,5 --planner ompl-rrtconnect "
                             "--max-expansions 3000 --budget-ms 100000 --json --param range_m=1.5";
   const auto a = test::run_cli(query + " --seed 7");
@@ -96,7 +99,8 @@ TEST(Cli, PlanSeedsAndParametrisesTheSamplers) {
 }
 
 TEST(Cli, PlanPushAwayRaisesClearanceWithinItsBudget) {
-  const std::string query = "plan " + kMap + " --start 0,0,1 --goal 2,-27,15 --json";
+  const std::string query =
+      "plan " + test::bundled_power_plant_map() + " --start 0,0,1 --goal 2,-27,15 --json";
   const auto plain = test::run_cli(query);
   const auto pushed = test::run_cli(query + " --push-away 1.0 --push-max-lengthen 0.05");
   ASSERT_EQ(plain.exit_code, 0) << plain.out;

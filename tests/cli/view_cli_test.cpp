@@ -12,8 +12,6 @@
 namespace mavnav {
 namespace {
 
-const std::string kMap = test::repo_path("data/euroc_power_plant_2015.bt").string();
-
 std::string read_text(const std::filesystem::path& path) {
   std::ifstream in(path);
   std::stringstream text;
@@ -39,7 +37,7 @@ TEST(ViewCli, PlanViewEmbedsThePlannedPathAndTrajectory) {
   if (!viewer_installed()) GTEST_SKIP() << "three.js missing: run scripts/install-deps";
   const auto page = test::temp_path("plan_view.html");
   const auto plan = test::temp_path("plan_view.json");
-  const auto r = test::run_cli("plan " + kMap +
+  const auto r = test::run_cli("plan " + test::bundled_power_plant_map() +
                                " --start 0,0,1 --goal -14,-8,5 --trajectory --vmax 3 --amax 3 -o " +
                                plan.string() + " --view " + page.string());
   ASSERT_EQ(r.exit_code, 0) << r.out;
@@ -61,8 +59,8 @@ TEST(ViewCli, ViewAndPlotOfAFlight) {
   const auto log = test::temp_path("view_flight.csv");
   ASSERT_EQ(test::run_cli("fly --task t4.1 --seed 1 --log " + log.string()).exit_code, 0);
   const auto page = test::temp_path("view_flight.html");
-  const auto view =
-      test::run_cli("view " + kMap + " --log " + log.string() + " -o " + page.string());
+  const auto view = test::run_cli("view " + test::bundled_power_plant_map() + " --log " +
+                                  log.string() + " -o " + page.string());
   ASSERT_EQ(view.exit_code, 0) << view.out;
   const auto scene = embedded_scene(read_text(page));
   ASSERT_FALSE(scene.is_null());
@@ -93,12 +91,14 @@ TEST(ViewCli, FlyViewEmbedsTheFlownTrack) {
 
 TEST(ViewCli, BadInputsExitTwoNamingTheProblem) {
   const auto page = test::temp_path("bad_view.html");
-  const auto missing_plan =
-      test::run_cli("view " + kMap + " --plan /nonexistent/plan.json -o " + page.string(), true);
+  const auto missing_plan = test::run_cli("view " + test::bundled_power_plant_map() +
+                                              " --plan /nonexistent/plan.json -o " + page.string(),
+                                          true);
   EXPECT_EQ(missing_plan.exit_code, 2);
   EXPECT_NE(missing_plan.out.find("/nonexistent/plan.json"), std::string::npos) << missing_plan.out;
-  const auto no_viewer =
-      test::run_cli("view " + kMap + " --viewer-dir /nonexistent/viewer -o " + page.string(), true);
+  const auto no_viewer = test::run_cli("view " + test::bundled_power_plant_map() +
+                                           " --viewer-dir /nonexistent/viewer -o " + page.string(),
+                                       true);
   EXPECT_EQ(no_viewer.exit_code, 2);
   EXPECT_NE(no_viewer.out.find("/nonexistent/viewer"), std::string::npos) << no_viewer.out;
   const auto missing_log = test::run_cli("plot /nonexistent/log.csv -o /tmp/x.svg", true);

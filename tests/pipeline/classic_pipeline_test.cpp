@@ -10,13 +10,10 @@
 #include "mavnav/pipeline/flight.hpp"
 #include "mavnav/pipeline/pipelines.hpp"
 #include "mavnav/sim/mission.hpp"
+#include "test_support.hpp"
 
 namespace mavnav::pipeline {
 namespace {
-
-bool sanitized() {
-  return std::getenv("MAVNAV_SANITIZED") != nullptr;
-}
 
 TEST(ClassicPipeline, EmptyWorldLegIsTheGoalAlone) {
   // §3.2.5: with nothing in the way the start–goal ray replaces the path by the goal itself.
@@ -81,7 +78,7 @@ TEST(ClassicPipeline, DetoursAroundAWallNodeByNode) {
 
 TEST(ClassicPipeline, FliesT41WaypointByWaypointAndSettles) {
   sim::Mission m = sim::make_task("t4.1");
-  if (sanitized()) {
+  if (test::sanitized()) {
     // Under ASan/UBSan: the first two legs, shortened (the behaviour is the same per leg).
     std::cout << "MAVNAV_SANITIZED: flying the first two t4.1 legs only\n";
     m.waypoints.resize(2);

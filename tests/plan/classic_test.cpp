@@ -18,10 +18,6 @@ namespace {
 
 using map::Index3;
 
-bool sanitized() {
-  return std::getenv("MAVNAV_SANITIZED") != nullptr;
-}
-
 PlanRequest request(const Eigen::Vector3d& start, const Eigen::Vector3d& goal, double r) {
   PlanRequest q;
   q.start = start;
@@ -140,7 +136,7 @@ void expect_margin(const map::DistanceField& field, const PlanResult& r) {
 }
 
 TEST(Classic, GeneratedMapsHonestAndWithMargin) {
-  const int per_map = sanitized() ? 3 : 12;
+  const int per_map = test::sanitized() ? 3 : 12;
   int succeeded = 0;
   for (const map::MapKind kind : {map::MapKind::kForest, map::MapKind::kCity}) {
     const map::VoxelGrid grid = map::generate_map({kind, 5, 0.5});
@@ -194,7 +190,7 @@ TEST(Classic, PowerPlantQueriesHonest) {
   ClassicPlanner planner(field);
   GridSearch astar(field);
   const double r = 0.5;
-  const int wanted = sanitized() ? 2 : 8;
+  const int wanted = test::sanitized() ? 2 : 8;
   const auto pairs = test::connected_pairs(field, astar, r, wanted, 42, 10.0);
   ASSERT_EQ(static_cast<int>(pairs.size()), wanted);
   for (const auto& [s, t] : pairs) {

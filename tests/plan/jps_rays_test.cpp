@@ -26,10 +26,6 @@ using test::kInf;
 using test::move_legal;
 using test::traversable;
 
-bool sanitized() {
-  return std::getenv("MAVNAV_SANITIZED") != nullptr;
-}
-
 int level(const Index3& d) {
   return d.cwiseAbs().sum();
 }
@@ -141,7 +137,7 @@ Index3 random_voxel(map::SplitMix64& rng, const Index3& size) {
 }
 
 TEST(JpsRays, BitScanRaysEqualStepByStepRays) {
-  const int rays_per_map = sanitized() ? 250 : 3000;
+  const int rays_per_map = test::sanitized() ? 250 : 3000;
   long long compared = 0;
   long long stopped = 0;
   long long at_goal = 0;
@@ -189,12 +185,12 @@ TEST(JpsRays, BitScanRaysEqualStepByStepRays) {
     }
   }
   // The comparison covered rays that stop, reach the goal and run past one 64-bit word.
-  EXPECT_GT(compared, sanitized() ? 1000 : 10000);
+  EXPECT_GT(compared, test::sanitized() ? 1000 : 10000);
   EXPECT_GT(stopped, compared / 4);
   EXPECT_GT(at_goal, 20);
   std::cout << compared << " rays, " << stopped << " stopped, " << at_goal << " at the goal, "
             << long_rays << " longer than 64 voxels\n";
-  EXPECT_GT(long_rays, sanitized() ? 0 : 20) << "of " << compared;
+  EXPECT_GT(long_rays, test::sanitized() ? 0 : 20) << "of " << compared;
 }
 
 TEST(JpsRays, RejectsBadRays) {
@@ -217,7 +213,7 @@ TEST(JpsRays, RejectsBadRays) {
 // Whole searches on maps wider than a word: the same lengths as A*, at several radii and limits.
 TEST(JpsRays, SameLengthsAsAstarOnWideMaps) {
   int compared = 0;
-  const int queries = sanitized() ? 6 : 40;
+  const int queries = test::sanitized() ? 6 : 40;
   for (std::uint64_t seed = 1; seed <= 4; ++seed) {
     const Index3 size = seed % 2 == 0 ? Index3(160, 90, 12) : Index3(90, 130, 16);
     const map::VoxelGrid grid = ray_map(size, 0.04 + 0.03 * double(seed % 3), seed + 100);

@@ -22,10 +22,6 @@ using test::expect_verified;
 using test::kInf;
 using test::traversable;
 
-bool sanitized() {
-  return std::getenv("MAVNAV_SANITIZED") != nullptr;
-}
-
 PlanRequest centre_query(const map::VoxelGrid& grid, const Index3& s, const Index3& t, double r) {
   PlanRequest q;
   q.start = grid.centre(s);
@@ -155,7 +151,7 @@ TEST(Jps, AgreesWithGridSearchOnGeneratedMaps) {
     GridSearch astar(field);
     map::SplitMix64 rng(99);
     int compared = 0;
-    const int queries = sanitized() ? 4 : 20;
+    const int queries = test::sanitized() ? 4 : 20;
     // Endpoints near random traversable voxel centres (a bounded number of draws).
     const auto pick = [&](double r) {
       Index3 v = Index3::Zero();

@@ -22,10 +22,6 @@
 namespace mavnav::plan {
 namespace {
 
-bool sanitized() {
-  return std::getenv("MAVNAV_SANITIZED") != nullptr;
-}
-
 struct LoadedBenchmark {
   ScenarioFile file;
   map::LoadedMap map;
@@ -98,7 +94,7 @@ void run_scenarios(const std::string& name, std::size_t count) {
 // and none of the large ones (their fields alone take minutes there).
 std::size_t scenario_count(const std::string& map_name) {
   const bool large = map_name == "DA1" || map_name == "BC1";
-  if (sanitized()) {
+  if (test::sanitized()) {
     std::printf("[ info     ] MAVNAV_SANITIZED: reduced %s sample\n", map_name.c_str());
     return large ? 0 : (map_name == "Simple" ? 500 : 50);
   }
@@ -118,11 +114,11 @@ TEST(MovingAi3d, ComplexScenariosOptimal) {
   run_scenarios("Complex.3dmap.3dscen", scenario_count("Complex"));
 }
 TEST(MovingAi3d, DA1ScenariosOptimal) {
-  if (sanitized()) GTEST_SKIP() << "62 M-voxel map under the sanitizers: Release suite only";
+  if (test::sanitized()) GTEST_SKIP() << "62 M-voxel map under the sanitizers: Release suite only";
   run_scenarios("DA1.3dmap.3dscen", scenario_count("DA1"));
 }
 TEST(MovingAi3d, BC1ScenariosOptimal) {
-  if (sanitized()) GTEST_SKIP() << "67 M-voxel map under the sanitizers: Release suite only";
+  if (test::sanitized()) GTEST_SKIP() << "67 M-voxel map under the sanitizers: Release suite only";
   run_scenarios("BC1.3dmap.3dscen", scenario_count("BC1"));
 }
 

@@ -16,6 +16,7 @@
 
 #ifdef MAVNAV_HAVE_OMPL
 #include "mavnav/plan/ompl_planners.hpp"
+#include "test_support.hpp"
 #endif
 
 namespace mavnav::plan {
@@ -38,10 +39,6 @@ TEST(Ompl, AbsentWithoutOmpl) {
 
 const std::vector<std::string> kPlanners = {"ompl-rrtconnect", "ompl-rrtstar",
                                             "ompl-informedrrtstar", "ompl-bitstar"};
-
-bool sanitized() {
-  return std::getenv("MAVNAV_SANITIZED") != nullptr;
-}
 
 // 10 × 10 × 3 m, 0.25 m voxels, a wall across x ∈ [4.75, 5.25) with one gap y ∈ [7.5, 9) m
 // (`gap` = false: no gap). Outside the grid counts as occupied.
@@ -96,7 +93,8 @@ double true_clearance(const map::VoxelGrid& grid, const Eigen::Vector3d& p) {
 
 // Independent of the planner: the library's verifier, exact endpoints, a reported length equal
 // to the polyline's, and the exact clearance (brute force) ≥ r at dense samples of every segment.
-void expect_verified(const map::DistanceField& field, const PlanRequest& q, const PlanResult& r) {
+void expect_sampler_path_verified(const map::DistanceField& field, const PlanRequest& q,
+                                  const PlanResult& r) {
   ASSERT_EQ(r.status, PlanStatus::kOk) << r.reason;
   ASSERT_GE(r.waypoints.size(), 2U);
   EXPECT_EQ(r.waypoints.front(), q.start);
@@ -104,7 +102,7 @@ void expect_verified(const map::DistanceField& field, const PlanRequest& q, cons
   EXPECT_EQ(path::verify(r.waypoints, q.start, q.goal, field, q.radius_m), "");
   EXPECT_NEAR(r.length_m, path_length(r.waypoints), 1e-9);
   EXPECT_GE(r.min_clearance_m + 1e-9, q.radius_m);
-  const double step = field.grid().resolution() / (sanitized() ? 1.0 : 4.0);
+  const double step = field.grid().resolution() / (test::sanitized() ? 1.0 : 4.0);
   for (std::size_t i = 1; i < r.waypoints.size(); ++i) {
     const Eigen::Vector3d a = r.waypoints[i - 1];
     const Eigen::Vector3d b = r.waypoints[i];
@@ -142,7 +140,7 @@ TEST(Ompl, EachPlannerReturnsAVerifiedPathThroughTheGap) {
     const auto planner = make_planner(name, field);
     const PlanRequest q = request(kStart, kGoal, 3000);
     const PlanResult r = planner->plan(q);
-    expect_verified(field, q, r);
+    expect_sampler_path_verified(field, q, r);
     EXPECT_GE(r.length_m, kShortestThroughGap - 1e-9);
     // Loose: sampling paths are not optimal, but a detour of half again is a broken planner.
     EXPECT_LE(r.length_m, 1.5 * kShortestThroughGap);
@@ -159,12 +157,12 @@ TEST(Ompl, ForestMapPathsAreVerified) {
   options.resolution = 1.0;  // 50 × 50 × 20 voxels: coarse, quick
   const map::VoxelGrid grid = map::generate_map(options);
   const map::DistanceField field(grid, map::UnknownPolicy::kOccupied);
-  PlanRequest q = request({3.5, 3.5, 4.5}, {46.5, 45.5, 6.5}, sanitized() ? 1000 : 3000);
+  PlanRequest q = request({3.5, 3.5, 4.5}, {46.5, 45.5, 6.5}, test::sanitized() ? 1000 : 3000);
   q.radius_m = 0.5;
   for (const std::string& name : kPlanners) {
     SCOPED_TRACE(name);
     const PlanResult r = make_planner(name, field)->plan(q);
-    expect_verified(field, q, r);
+    expect_sampler_path_verified(field, q, r);
     EXPECT_GE(r.length_m + 1e-9, (q.goal - q.start).norm());
   }
 }
@@ -175,7 +173,7 @@ TEST(Ompl, ClearStraightLineNeedsNoSampling) {
   const PlanRequest q = request({1.0, 1.0, 1.0}, {4.0, 6.0, 2.0}, 1000);
   for (const std::string& name : kPlanners) {
     const PlanResult r = make_planner(name, field)->plan(q);
-    expect_verified(field, q, r);
+    expect_sampler_path_verified(field, q, r);
     EXPECT_EQ(r.waypoints.size(), 2U) << name;
     EXPECT_EQ(r.stats.expanded, 0) << name;
   }
@@ -250,7 +248,7 @@ TEST(Ompl, BudgetEndsTheSearchWithoutASolution) {
 TEST(Ompl, SeededRunsRepeatExactly) {
   const map::VoxelGrid grid = wall_map(true);
   const map::DistanceField field(grid, map::UnknownPolicy::kOccupied);
-  const std::int64_t samples = sanitized() ? 400 : 1500;
+  const std::int64_t samples = test::sanitized() ? 400 : 1500;
   for (const std::string& name : kPlanners) {
     SCOPED_TRACE(name);
     const auto planner = make_planner(name, field);

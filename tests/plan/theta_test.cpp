@@ -18,10 +18,6 @@ namespace {
 
 using map::Index3;
 
-bool sanitized() {
-  return std::getenv("MAVNAV_SANITIZED") != nullptr;
-}
-
 PlanRequest request(const Eigen::Vector3d& start, const Eigen::Vector3d& goal, double r) {
   PlanRequest q;
   q.start = start;
@@ -117,7 +113,7 @@ TEST(Theta, NeverLongerThanGridSearchOnRandomMaps) {
 }
 
 TEST(Theta, GeneratedMapsVerifiedAndShorterThanGrid) {
-  const int per_map = sanitized() ? 2 : 6;
+  const int per_map = test::sanitized() ? 2 : 6;
   double theta_sum = 0.0;
   double grid_sum = 0.0;
   for (const map::MapKind kind : {map::MapKind::kForest, map::MapKind::kIndoor}) {
@@ -161,7 +157,7 @@ TEST(Theta, PowerPlantRandomQueries) {
   LazyThetaStar planner(field);
   GridSearch astar(field);
   const double r = 0.5;
-  const int wanted = sanitized() ? 2 : 6;
+  const int wanted = test::sanitized() ? 2 : 6;
   int done = 0;
   for (const auto& [s, t] : test::connected_pairs(field, astar, r, wanted, 2015, 10.0)) {
     const PlanRequest q = request(grid.centre(s), grid.centre(t), r);
@@ -245,10 +241,10 @@ void run_scenarios(const std::string& name, int every) {
 }
 
 TEST(ThetaMovingAi3d, SimpleSample) {
-  run_scenarios("Simple.3dmap.3dscen", sanitized() ? 200 : 20);
+  run_scenarios("Simple.3dmap.3dscen", test::sanitized() ? 200 : 20);
 }
 TEST(ThetaMovingAi3d, ComplexSample) {
-  run_scenarios("Complex.3dmap.3dscen", sanitized() ? 1000 : 100);
+  run_scenarios("Complex.3dmap.3dscen", test::sanitized() ? 1000 : 100);
 }
 
 }  // namespace

@@ -13,7 +13,7 @@
 namespace mavnav::traj {
 namespace {
 
-constexpr double kG = 9.81;
+constexpr double kStandardGravity = 9.81;  // m/s², written out rather than taken from the library
 constexpr double kDeg = 0.017453292519943295;
 
 StraightLegOptions no_drag() {
@@ -30,24 +30,27 @@ TEST(AlongPathLimits, ClosedFormsForHorizontalAndVertical) {
   const double f_over_m =
       o.vehicle.max_thrust_n() * o.thrust_limit_fraction / o.vehicle.total_mass_kg();
   const double horizontal =
-      std::min(kG * std::tan(o.max_tilt_rad), std::sqrt(f_over_m * f_over_m - kG * kG));
+      std::min(kStandardGravity * std::tan(o.max_tilt_rad),
+               std::sqrt(f_over_m * f_over_m - kStandardGravity * kStandardGravity));
   const AlongPathLimits h = along_path_limits(Eigen::Vector3d::UnitX(), 0.0, o);
   EXPECT_NEAR(h.accelerate_m_s2, horizontal, 1e-6);
   EXPECT_NEAR(h.brake_m_s2, horizontal, 1e-6);
   const AlongPathLimits up = along_path_limits(Eigen::Vector3d::UnitZ(), 0.0, o);
-  EXPECT_NEAR(up.accelerate_m_s2, f_over_m - kG, 1e-6);
-  EXPECT_NEAR(up.brake_m_s2, 0.7 * kG, 1e-6);  // the thrust stays ≥ 0.3 of the weight
+  EXPECT_NEAR(up.accelerate_m_s2, f_over_m - kStandardGravity, 1e-6);
+  EXPECT_NEAR(up.brake_m_s2, 0.7 * kStandardGravity, 1e-6);  // the thrust stays ≥ 0.3 of the weight
   // Tight thrust binds before the tilt: 60° needs |f| = 2g horizontally.
   o.max_tilt_rad = 60.0 * kDeg;
   o.thrust_limit_fraction = 0.7;
   const double tight = o.vehicle.max_thrust_n() * 0.7 / o.vehicle.total_mass_kg();
   EXPECT_NEAR(along_path_limits(Eigen::Vector3d::UnitY(), 0.0, o).accelerate_m_s2,
-              std::sqrt(tight * tight - kG * kG), 1e-6);
+              std::sqrt(tight * tight - kStandardGravity * kStandardGravity), 1e-6);
   // Drag at speed v costs drag_per_speed·v of the accelerating limit, not of braking.
   o.drag_per_speed_s = 0.2;
   const AlongPathLimits dragged = along_path_limits(Eigen::Vector3d::UnitY(), 5.0, o);
-  EXPECT_NEAR(dragged.accelerate_m_s2, std::sqrt(tight * tight - kG * kG) - 1.0, 1e-6);
-  EXPECT_NEAR(dragged.brake_m_s2, std::sqrt(tight * tight - kG * kG), 1e-6);
+  EXPECT_NEAR(dragged.accelerate_m_s2,
+              std::sqrt(tight * tight - kStandardGravity * kStandardGravity) - 1.0, 1e-6);
+  EXPECT_NEAR(dragged.brake_m_s2, std::sqrt(tight * tight - kStandardGravity * kStandardGravity),
+              1e-6);
 }
 
 struct Flat {
@@ -55,7 +58,7 @@ struct Flat {
   double body_rate;
 };
 Flat flat(const TrajectorySample& s) {
-  const Eigen::Vector3d f = s.acceleration + Eigen::Vector3d(0, 0, kG);
+  const Eigen::Vector3d f = s.acceleration + Eigen::Vector3d(0, 0, kStandardGravity);
   const Eigen::Vector3d b3 = f.normalized();
   const Eigen::Vector3d jp = s.jerk - s.jerk.dot(b3) * b3;
   return {f, jp.norm() / f.norm()};

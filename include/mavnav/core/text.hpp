@@ -2,6 +2,8 @@
 // benchmark report), so that every page escapes the same way.
 #pragma once
 
+#include <ios>
+#include <sstream>
 #include <string>
 #include <string_view>
 
@@ -30,6 +32,15 @@ inline std::string xml_escape(std::string_view text) {
     }
   }
   return out;
+}
+
+// `v` with `decimals` digits after the point, then `unit` (e.g. "2.50 m"), for labels and tables.
+inline std::string format_number(double v, int decimals, const char* unit) {
+  std::ostringstream s;
+  s.setf(std::ios::fixed);
+  s.precision(decimals);
+  s << v << unit;
+  return s.str();
 }
 
 }  // namespace mavnav

@@ -10,6 +10,9 @@
 
 namespace mavnav {
 
+// Standard gravity, m/s², RotorS' value; the simulator and the trajectory limits use the same one.
+inline constexpr double kGravity = 9.81;
+
 struct VehicleParams {
   std::string name = "firefly";
   double body_mass_kg = 1.5;

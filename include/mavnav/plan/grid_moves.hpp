@@ -12,11 +12,13 @@
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
+#include <limits>
 #include <utility>
 #include <vector>
 
 namespace mavnav::plan {
 
+inline constexpr double kInf = std::numeric_limits<double>::infinity();
 inline constexpr double kSqrt2 = 1.4142135623730951;
 inline constexpr double kSqrt3 = 1.7320508075688772;
 

@@ -21,7 +21,7 @@
 
 namespace mavnav::sim {
 
-inline constexpr double kGravity = 9.81;  // m/s², RotorS' value
+using ::mavnav::kGravity;
 inline constexpr int kRotorCount = 6;
 
 using RotorVector = Eigen::Matrix<double, kRotorCount, 1>;
