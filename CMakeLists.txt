@@ -11,6 +11,19 @@ option(MAVNAV_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitiz
 option(MAVNAV_WITH_OMPL "Build the OMPL sampling planners" ON)
 option(MAVNAV_BUILD_TESTS "Build the test suite" ON)
 option(MAVNAV_BUILD_BENCH "Build the Google Benchmark programs" ON)
+# Unity builds: each target compiles its sources in batches of eight files as one translation unit,
+# so Eigen, nlohmann-json, CLI11 and GoogleTest are parsed, and their inline code compiled, once
+# per batch instead of once per file (the CLI's nine files took 167 s of CPU one by one, 36 s as
+# one unit). Sources therefore must not repeat a name at namespace scope, even in anonymous
+# namespaces. Turn it off for tools that want one command per file (the `tidy` preset does) or
+# for a tight edit-compile loop on one file.
+option(MAVNAV_UNITY_BUILD "Compile each target's sources in batches (faster full builds)" ON)
+if(MAVNAV_UNITY_BUILD)
+  set(CMAKE_UNITY_BUILD ON)
+  if(NOT DEFINED CMAKE_UNITY_BUILD_BATCH_SIZE)
+    set(CMAKE_UNITY_BUILD_BATCH_SIZE 8)
+  endif()
+endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(octomap REQUIRED)

@@ -32,8 +32,10 @@ bench-report: build
 format:
 	@git ls-files '*.cpp' '*.hpp' | xargs clang-format -i
 
-tidy: configure
-	@git ls-files 'src/*.cpp' | xargs clang-tidy -p $(BUILD) --quiet
+# clang-tidy needs one compile command per file, which the unity batches of the other presets hide.
+tidy: deps
+	@cmake --preset tidy >/dev/null
+	@git ls-files 'src/*.cpp' | xargs clang-tidy -p build/tidy --quiet
 
 clean:
 	@rm -rf build
