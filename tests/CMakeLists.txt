@@ -21,7 +21,12 @@ foreach(module_dir ${MAVNAV_TEST_MODULES})
         MAVNAV_SHARED_DATA_DIR="${MAVNAV_SHARED_DATA_DIR}"
         MAVNAV_CLI_PATH="$<TARGET_FILE:mavnav>"
         MAVNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-      add_dependencies(${target} mavnav)
+      # Only the CLI's tests run the `mavnav` binary. A dependency orders the whole target, its
+      # compiles included, after the binary, so every other test program compiles alongside the
+      # library instead of waiting for it and the CLI.
+      if(module STREQUAL "cli")
+        add_dependencies(${target} mavnav)
+      endif()
       gtest_discover_tests(${target} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
                            DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
     endif()
