@@ -10,6 +10,7 @@
 #include <fstream>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "mavnav/core/error.hpp"
 #include "mavnav/map/map_io.hpp"
@@ -51,13 +52,18 @@ double tolerance(double optimal) {
   return 1e-8 + 1e-9 * optimal;
 }
 
-void run_scenarios(const std::string& name, std::size_t count) {
+// Runs every `shards`-th of the `count` evenly spread scenarios, from the `shard`-th on: the
+// large maps run as two tests of half each, which ctest runs in parallel.
+void run_scenarios(const std::string& name, std::size_t count, std::size_t shard = 0,
+                   std::size_t shards = 1) {
   const auto path = test::shared_data("movingai3d/" + name);
   MAVNAV_REQUIRE_SHARED(path);
   const LoadedBenchmark& data = load_benchmark(path);
   GridSearch astar(*data.field);
   JumpPointSearch jps(*data.field);
-  const auto indices = test::evenly_spread(data.file.scenarios.size(), count);
+  const auto spread = test::evenly_spread(data.file.scenarios.size(), count);
+  std::vector<std::size_t> indices;
+  for (std::size_t k = shard; k < spread.size(); k += shards) indices.push_back(spread[k]);
   double astar_s = 0.0;
   double jps_s = 0.0;
   for (const std::size_t i : indices) {
@@ -81,10 +87,12 @@ void run_scenarios(const std::string& name, std::size_t count) {
     ASSERT_EQ(j.status, PlanStatus::kOk) << name << " #" << i << ": " << j.reason;
     ASSERT_NEAR(j.length_m, s.optimal_length, tolerance(s.optimal_length)) << name << " #" << i;
   }
-  EXPECT_EQ(indices.size(), std::min(count, data.file.scenarios.size()));
+  EXPECT_EQ(spread.size(), std::min(count, data.file.scenarios.size()));
+  EXPECT_EQ(indices.size(), (spread.size() + shards - 1 - shard) / shards);
   ::testing::Test::RecordProperty("scenarios", static_cast<int>(indices.size()));
-  std::printf("[ info     ] %s: %zu scenarios optimal, CPU astar %.2f s, jps %.2f s\n",
-              name.c_str(), indices.size(), astar_s, jps_s);
+  std::printf(
+      "[ info     ] %s: %zu scenarios optimal (shard %zu of %zu), CPU astar %.2f s, jps %.2f s\n",
+      name.c_str(), indices.size(), shard + 1, shards, astar_s, jps_s);
 }
 
 // How many scenarios of a map to run: all 10,000 of Simple and 1,000 of Complex in Release; of
@@ -113,13 +121,21 @@ TEST(MovingAi3d, SimpleScenariosOptimal) {
 TEST(MovingAi3d, ComplexScenariosOptimal) {
   run_scenarios("Complex.3dmap.3dscen", scenario_count("Complex"));
 }
-TEST(MovingAi3d, DA1ScenariosOptimal) {
+TEST(MovingAi3d, DA1ScenariosOptimalFirstShard) {
   if (test::sanitized()) GTEST_SKIP() << "62 M-voxel map under the sanitizers: Release suite only";
-  run_scenarios("DA1.3dmap.3dscen", scenario_count("DA1"));
+  run_scenarios("DA1.3dmap.3dscen", scenario_count("DA1"), 0, 2);
 }
-TEST(MovingAi3d, BC1ScenariosOptimal) {
+TEST(MovingAi3d, DA1ScenariosOptimalSecondShard) {
+  if (test::sanitized()) GTEST_SKIP() << "62 M-voxel map under the sanitizers: Release suite only";
+  run_scenarios("DA1.3dmap.3dscen", scenario_count("DA1"), 1, 2);
+}
+TEST(MovingAi3d, BC1ScenariosOptimalFirstShard) {
   if (test::sanitized()) GTEST_SKIP() << "67 M-voxel map under the sanitizers: Release suite only";
-  run_scenarios("BC1.3dmap.3dscen", scenario_count("BC1"));
+  run_scenarios("BC1.3dmap.3dscen", scenario_count("BC1"), 0, 2);
+}
+TEST(MovingAi3d, BC1ScenariosOptimalSecondShard) {
+  if (test::sanitized()) GTEST_SKIP() << "67 M-voxel map under the sanitizers: Release suite only";
+  run_scenarios("BC1.3dmap.3dscen", scenario_count("BC1"), 1, 2);
 }
 
 TEST(MovingAi3d, EvenlySpreadCoversTheFile) {
