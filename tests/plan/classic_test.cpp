@@ -18,14 +18,7 @@ namespace {
 
 using map::Index3;
 
-PlanRequest request(const Eigen::Vector3d& start, const Eigen::Vector3d& goal, double r) {
-  PlanRequest q;
-  q.start = start;
-  q.goal = goal;
-  q.radius_m = r;
-  q.budget.time_ms = std::numeric_limits<double>::infinity();
-  return q;
-}
+using test::request;
 
 // What `classic` promises: exact endpoints, no blocked cube touched (verifier at radius 0), the
 // length and clearance it reports are the path's own (the clearance may be below the request's r).

@@ -57,8 +57,8 @@ constexpr double kRadius = 0.3;
 const Eigen::Vector3d kStart(2.0, 2.0, 1.5);
 const Eigen::Vector3d kGoal(8.0, 2.0, 1.5);
 
-PlanRequest request(const Eigen::Vector3d& start, const Eigen::Vector3d& goal, std::int64_t samples,
-                    std::uint64_t seed = 1) {
+PlanRequest sampler_request(const Eigen::Vector3d& start, const Eigen::Vector3d& goal,
+                            std::int64_t samples, std::uint64_t seed = 1) {
   PlanRequest q;
   q.start = start;
   q.goal = goal;
@@ -138,7 +138,7 @@ TEST(Ompl, EachPlannerReturnsAVerifiedPathThroughTheGap) {
   for (const std::string& name : kPlanners) {
     SCOPED_TRACE(name);
     const auto planner = make_planner(name, field);
-    const PlanRequest q = request(kStart, kGoal, 3000);
+    const PlanRequest q = sampler_request(kStart, kGoal, 3000);
     const PlanResult r = planner->plan(q);
     expect_sampler_path_verified(field, q, r);
     EXPECT_GE(r.length_m, kShortestThroughGap - 1e-9);
@@ -157,7 +157,8 @@ TEST(Ompl, ForestMapPathsAreVerified) {
   options.resolution = 1.0;  // 50 × 50 × 20 voxels: coarse, quick
   const map::VoxelGrid grid = map::generate_map(options);
   const map::DistanceField field(grid, map::UnknownPolicy::kOccupied);
-  PlanRequest q = request({3.5, 3.5, 4.5}, {46.5, 45.5, 6.5}, test::sanitized() ? 1000 : 3000);
+  PlanRequest q =
+      sampler_request({3.5, 3.5, 4.5}, {46.5, 45.5, 6.5}, test::sanitized() ? 1000 : 3000);
   q.radius_m = 0.5;
   for (const std::string& name : kPlanners) {
     SCOPED_TRACE(name);
@@ -170,7 +171,7 @@ TEST(Ompl, ForestMapPathsAreVerified) {
 TEST(Ompl, ClearStraightLineNeedsNoSampling) {
   const map::VoxelGrid grid = wall_map(true);
   const map::DistanceField field(grid, map::UnknownPolicy::kOccupied);
-  const PlanRequest q = request({1.0, 1.0, 1.0}, {4.0, 6.0, 2.0}, 1000);
+  const PlanRequest q = sampler_request({1.0, 1.0, 1.0}, {4.0, 6.0, 2.0}, 1000);
   for (const std::string& name : kPlanners) {
     const PlanResult r = make_planner(name, field)->plan(q);
     expect_sampler_path_verified(field, q, r);
@@ -183,7 +184,7 @@ TEST(Ompl, WalledOffGoalIsNoPathWithoutSampling) {
   const map::VoxelGrid grid = wall_map(false);
   const map::DistanceField field(grid, map::UnknownPolicy::kOccupied);
   for (const std::string& name : kPlanners) {
-    const PlanResult r = make_planner(name, field)->plan(request(kStart, kGoal, 1'000'000));
+    const PlanResult r = make_planner(name, field)->plan(sampler_request(kStart, kGoal, 1'000'000));
     EXPECT_EQ(r.status, PlanStatus::kNoPath) << name;
     EXPECT_NE(r.reason.find("connected"), std::string::npos) << r.reason;
     EXPECT_EQ(r.stats.expanded, 0) << name;
@@ -196,18 +197,18 @@ TEST(Ompl, InvalidQueriesAreRejectedLikeTheGridPlanners) {
   const map::DistanceField field(grid, map::UnknownPolicy::kOccupied);
   const auto planner = make_planner("ompl-rrtstar", field);
   const Eigen::Vector3d in_wall(5.0, 2.0, 1.5);
-  PlanResult r = planner->plan(request(in_wall, kGoal, 1000));
+  PlanResult r = planner->plan(sampler_request(in_wall, kGoal, 1000));
   EXPECT_EQ(r.status, PlanStatus::kInvalidQuery);
   EXPECT_EQ(r.reason.rfind("start", 0), 0U) << r.reason;
-  r = planner->plan(request(kStart, in_wall, 1000));
+  r = planner->plan(sampler_request(kStart, in_wall, 1000));
   EXPECT_EQ(r.status, PlanStatus::kInvalidQuery);
   EXPECT_EQ(r.reason.rfind("goal", 0), 0U) << r.reason;
-  r = planner->plan(request(kStart, {20.0, 2.0, 1.5}, 1000));
+  r = planner->plan(sampler_request(kStart, {20.0, 2.0, 1.5}, 1000));
   EXPECT_EQ(r.status, PlanStatus::kInvalidQuery);
   EXPECT_NE(r.reason.find("outside the map"), std::string::npos) << r.reason;
-  r = planner->plan(request({std::nan(""), 1.0, 1.0}, kGoal, 1000));
+  r = planner->plan(sampler_request({std::nan(""), 1.0, 1.0}, kGoal, 1000));
   EXPECT_EQ(r.status, PlanStatus::kInvalidQuery);
-  PlanRequest wrong_policy = request(kStart, kGoal, 1000);
+  PlanRequest wrong_policy = sampler_request(kStart, kGoal, 1000);
   wrong_policy.unknown = map::UnknownPolicy::kFree;
   EXPECT_EQ(planner->plan(wrong_policy).status, PlanStatus::kInvalidQuery);
 }
@@ -216,7 +217,7 @@ TEST(Ompl, SnappedStartStillBeginsAtTheGivenPoint) {
   const map::VoxelGrid grid = wall_map(true);
   const map::DistanceField field(grid, map::UnknownPolicy::kOccupied);
   // 0.1 m from the wall face (x = 4.75): too close for r = 0.3, within 0.6 m of clear centres.
-  PlanRequest q = request({4.65, 2.0, 1.5}, kGoal, 3000);
+  PlanRequest q = sampler_request({4.65, 2.0, 1.5}, kGoal, 3000);
   EXPECT_EQ(make_planner("ompl-rrtconnect", field)->plan(q).status, PlanStatus::kInvalidQuery);
   q.snap_distance_m = 0.6;
   const PlanResult r = make_planner("ompl-rrtconnect", field)->plan(q);
@@ -232,10 +233,10 @@ TEST(Ompl, BudgetEndsTheSearchWithoutASolution) {
   const map::VoxelGrid grid = wall_map(true);
   const map::DistanceField field(grid, map::UnknownPolicy::kOccupied);
   for (const std::string& name : kPlanners) {
-    PlanResult r = make_planner(name, field)->plan(request(kStart, kGoal, 0));
+    PlanResult r = make_planner(name, field)->plan(sampler_request(kStart, kGoal, 0));
     EXPECT_EQ(r.status, PlanStatus::kBudgetExhausted) << name;
     EXPECT_NE(r.reason.find("sample budget"), std::string::npos) << r.reason;
-    PlanRequest q = request(kStart, kGoal, 1'000'000);
+    PlanRequest q = sampler_request(kStart, kGoal, 1'000'000);
     q.budget.time_ms = 0.0;
     r = make_planner(name, field)->plan(q);
     EXPECT_EQ(r.status, PlanStatus::kBudgetExhausted) << name;
@@ -252,23 +253,23 @@ TEST(Ompl, SeededRunsRepeatExactly) {
   for (const std::string& name : kPlanners) {
     SCOPED_TRACE(name);
     const auto planner = make_planner(name, field);
-    const PlanResult first = planner->plan(request(kStart, kGoal, samples, 42));
+    const PlanResult first = planner->plan(sampler_request(kStart, kGoal, samples, 42));
     ASSERT_EQ(first.status, PlanStatus::kOk) << first.reason;
-    const PlanResult again = planner->plan(request(kStart, kGoal, samples, 42));
+    const PlanResult again = planner->plan(sampler_request(kStart, kGoal, samples, 42));
     EXPECT_EQ(again.waypoints, first.waypoints);
     EXPECT_EQ(again.stats.expanded, first.stats.expanded);
     PlanResult in_thread[2];
     std::thread a([&] {
-      in_thread[0] = make_planner(name, field)->plan(request(kStart, kGoal, samples, 42));
+      in_thread[0] = make_planner(name, field)->plan(sampler_request(kStart, kGoal, samples, 42));
     });
     std::thread b([&] {
-      in_thread[1] = make_planner(name, field)->plan(request(kStart, kGoal, samples, 42));
+      in_thread[1] = make_planner(name, field)->plan(sampler_request(kStart, kGoal, samples, 42));
     });
     a.join();
     b.join();
     EXPECT_EQ(in_thread[0].waypoints, first.waypoints);
     EXPECT_EQ(in_thread[1].waypoints, first.waypoints);
-    const PlanResult other = planner->plan(request(kStart, kGoal, samples, 43));
+    const PlanResult other = planner->plan(sampler_request(kStart, kGoal, samples, 43));
     ASSERT_EQ(other.status, PlanStatus::kOk) << other.reason;
     EXPECT_NE(other.waypoints, first.waypoints);
   }
@@ -294,9 +295,9 @@ TEST(Ompl, ParametersAreCheckedByName) {
   EXPECT_THROW((void)make_planner("ompl-bitstar", field, {{"samples_per_batch", 0.5}}), Error);
   // A shorter range is a real setting: RRT-Connect then needs more samples for the same query.
   const PlanResult wide =
-      make_planner("ompl-rrtconnect", field)->plan(request(kStart, kGoal, 100'000));
+      make_planner("ompl-rrtconnect", field)->plan(sampler_request(kStart, kGoal, 100'000));
   const PlanResult narrow = make_planner("ompl-rrtconnect", field, {{"range_m", 0.2}})
-                                ->plan(request(kStart, kGoal, 100'000));
+                                ->plan(sampler_request(kStart, kGoal, 100'000));
   ASSERT_EQ(wide.status, PlanStatus::kOk) << wide.reason;
   ASSERT_EQ(narrow.status, PlanStatus::kOk) << narrow.reason;
   EXPECT_GT(narrow.stats.expanded, wide.stats.expanded);

@@ -82,6 +82,16 @@ inline double brute_dijkstra(const map::DistanceField& field, double r, const In
   return kInf;
 }
 
+// A query between two points at radius r with no time budget (tests never depend on wall time).
+inline PlanRequest request(const Eigen::Vector3d& start, const Eigen::Vector3d& goal, double r) {
+  PlanRequest q;
+  q.start = start;
+  q.goal = goal;
+  q.radius_m = r;
+  q.budget.time_ms = std::numeric_limits<double>::infinity();
+  return q;
+}
+
 // Every densely sampled point (resolution / samples_per_voxel apart) keeps clearance ≥ r by the
 // field's conservative bound; exact endpoints; the reported clearance is at least r.
 inline void expect_verified(const map::DistanceField& field, const PlanRequest& q,
