@@ -9,6 +9,7 @@
 #include "common.hpp"
 #include "mavnav/core/error.hpp"
 #include "mavnav/pipeline/flight.hpp"
+#include "mavnav/sim/controller.hpp"
 #include "mavnav/sim/mission.hpp"
 #include "mavnav/sim/scoring.hpp"
 #include "mavnav/view/records.hpp"
@@ -16,6 +17,22 @@
 
 namespace mavnav::cli {
 namespace {
+
+// `degrees` of `flag`, which must lie in (0°, 80°), in radians.
+double tilt_rad(double degrees, const char* flag) {
+  if (!std::isfinite(degrees) || degrees <= 0 || degrees >= 80) {
+    throw UsageError(std::string(flag) + ": expected more than 0 and less than 80 degrees");
+  }
+  return degrees * 0.017453292519943295;
+}
+
+// A controller gain of `flag`: positive, at most 100.
+double checked_gain(double gain, const char* flag) {
+  if (!std::isfinite(gain) || gain <= 0 || gain > 100) {
+    throw UsageError(std::string(flag) + ": expected more than 0, at most 100");
+  }
+  return gain;
+}
 
 struct FlyArgs {
   std::string map;
@@ -32,10 +49,11 @@ struct FlyArgs {
   double max_tilt_deg = 45.0;         // --max-tilt, into flight.trajectory_max_tilt_rad
   double straight_tilt_deg = 62.0;    // --straight-tilt, into flight.straight_leg.max_tilt_rad
   double controller_tilt_deg = 65.0;  // --controller-tilt, into flight.controller.max_tilt_rad
-  double controller_kp = 6.0;         // --controller-kp, into flight.controller.position
-  double controller_kv = 4.7;         // --controller-kv, into flight.controller.velocity
-  double controller_kp_z = 6.0;       // --controller-kp-z, into flight.controller.position.z
-  double controller_kv_z = 4.7;       // --controller-kv-z, into flight.controller.velocity.z
+  // --controller-kp/-kv (all axes), then -kp-z/-kv-z, into flight.controller: LeeGains' defaults.
+  double controller_kp = sim::LeeGains{}.position.x();
+  double controller_kv = sim::LeeGains{}.velocity.x();
+  double controller_kp_z = sim::LeeGains{}.position.z();
+  double controller_kv_z = sim::LeeGains{}.velocity.z();
   bool no_straight_legs = false;
   bool compare = false;
   bool no_emergency_stop = false;
@@ -422,34 +440,15 @@ Runner add_fly_command(CLI::App& app) {
         args->flight.max_segment_length_m < 0.1 || args->flight.max_segment_length_m > 1000.0) {
       throw UsageError("--segment: expected 0.1 to 1000 m");
     }
-    if (!std::isfinite(args->max_tilt_deg) || args->max_tilt_deg <= 0 || args->max_tilt_deg >= 80) {
-      throw UsageError("--max-tilt: expected more than 0 and less than 80 degrees");
-    }
-    args->flight.trajectory_max_tilt_rad = args->max_tilt_deg * 0.017453292519943295;
-    if (!std::isfinite(args->straight_tilt_deg) || args->straight_tilt_deg <= 0 ||
-        args->straight_tilt_deg >= 80) {
-      throw UsageError("--straight-tilt: expected more than 0 and less than 80 degrees");
-    }
-    args->flight.straight_leg.max_tilt_rad = args->straight_tilt_deg * 0.017453292519943295;
-    if (!std::isfinite(args->controller_tilt_deg) || args->controller_tilt_deg <= 0 ||
-        args->controller_tilt_deg >= 80) {
-      throw UsageError("--controller-tilt: expected more than 0 and less than 80 degrees");
-    }
-    args->flight.controller.max_tilt_rad = args->controller_tilt_deg * 0.017453292519943295;
-    if (!std::isfinite(args->controller_kp) || args->controller_kp <= 0 ||
-        args->controller_kp > 100 || !std::isfinite(args->controller_kv) ||
-        args->controller_kv <= 0 || args->controller_kv > 100) {
-      throw UsageError("--controller-kp/--controller-kv: expected more than 0, at most 100");
-    }
-    args->flight.controller.position.setConstant(args->controller_kp);
-    args->flight.controller.velocity.setConstant(args->controller_kv);
-    if (!std::isfinite(args->controller_kp_z) || args->controller_kp_z <= 0 ||
-        args->controller_kp_z > 100 || !std::isfinite(args->controller_kv_z) ||
-        args->controller_kv_z <= 0 || args->controller_kv_z > 100) {
-      throw UsageError("--controller-kp-z/--controller-kv-z: expected more than 0, at most 100");
-    }
-    args->flight.controller.position.z() = args->controller_kp_z;
-    args->flight.controller.velocity.z() = args->controller_kv_z;
+    args->flight.trajectory_max_tilt_rad = tilt_rad(args->max_tilt_deg, "--max-tilt");
+    args->flight.straight_leg.max_tilt_rad = tilt_rad(args->straight_tilt_deg, "--straight-tilt");
+    args->flight.controller.max_tilt_rad = tilt_rad(args->controller_tilt_deg, "--controller-tilt");
+    args->flight.controller.position.setConstant(
+        checked_gain(args->controller_kp, "--controller-kp"));
+    args->flight.controller.velocity.setConstant(
+        checked_gain(args->controller_kv, "--controller-kv"));
+    args->flight.controller.position.z() = checked_gain(args->controller_kp_z, "--controller-kp-z");
+    args->flight.controller.velocity.z() = checked_gain(args->controller_kv_z, "--controller-kv-z");
     if (args->no_straight_legs) args->flight.straight_legs = false;
     if (!std::isfinite(args->flight.straight_leg.thrust_limit_fraction) ||
         args->flight.straight_leg.thrust_limit_fraction <= 0 ||
