@@ -331,11 +331,6 @@ PlanResult GridSearch::plan(const PlanRequest& request) {
     move_y[m] = d.y();
     move_z[m] = d.z();
   }
-  // Equal f pops deeper first: the complemented bits of g as a float (positive floats order as
-  // their bits; g is shifted so the signed conversion cannot overflow).
-  const auto tie = [](std::uint64_t g) {
-    return ~std::bit_cast<std::uint32_t>(static_cast<float>(static_cast<std::int64_t>(g >> 1)));
-  };
   // unpadded() with the two divisions done by multiplication (the strides fit 32 bits: the
   // constructor bounds the grid below 2^32 voxels).
   const FixedDivisor by_plane(static_cast<std::uint32_t>(stride_z_));
@@ -355,8 +350,8 @@ PlanResult GridSearch::plan(const PlanRequest& request) {
   {
     const map::Index3 d = goal_v - coordinates(start_node);
     const std::uint64_t f_start = FixedPointCosts::heuristic(d.x(), d.y(), d.z());
-    heap_.reset(f_start, kBucketWidthLog2);
-    heap_.push({f_start, tie(0), static_cast<std::uint32_t>(start_node)});
+    heap_.reset(f_start, kBucketWidthLog2, 2 * FixedPointCosts::kBody);
+    heap_.push({f_start, tie_of(0), static_cast<std::uint32_t>(start_node)});
   }
   bool found = false;
   const std::int64_t max_expansions = request.budget.max_expansions;
@@ -366,13 +361,28 @@ PlanResult GridSearch::plan(const PlanRequest& request) {
   // stack that is expanded first: in open space most neighbours keep f, and the heap's sift-down
   // was the search's main cost.
   std::uint64_t same_f = 0;
+  // An entry waiting in a later bucket is dead once its voxel is closed, or once its g (whose tie
+  // word it carries) is no longer the voxel's: g only falls, so a cheaper entry for the voxel
+  // exists, with a smaller f, and closes it first. (Two g of one float would keep a dead entry,
+  // which the closed test below then skips.)
+  struct LiveEntry {
+    const std::uint32_t* state;
+    const std::uint64_t* g_of;
+    std::uint32_t closed;
+    void prefetch(const HeapEntry& e) const {
+      __builtin_prefetch(&state[e.node]);
+      __builtin_prefetch(&g_of[e.node]);
+    }
+    bool operator()(const HeapEntry& e) const {
+      return state[e.node] >> kParentBits != closed && tie_of(g_of[e.node]) == e.tie;
+    }
+  } live{state, g_of, closed};
   for (;;) {
     HeapEntry top;
     if (!same_f_.empty()) {
       top = same_f_.back();
       same_f_.pop_back();
-    } else if (!heap_.empty()) {
-      top = heap_.pop();
+    } else if (heap_.pop(top, live)) {
       same_f = top.f;
     } else {
       break;
@@ -396,7 +406,7 @@ PlanResult GridSearch::plan(const PlanRequest& request) {
     // The heap's next node was pushed long ago and its state and g are rarely still cached:
     // fetching them now overlaps that miss with this expansion (wasted when the same-f stack
     // supplies the next node instead, which is cheap).
-    if (const HeapEntry* upcoming = heap_.next_in_heap()) {
+    if (const HeapEntry* upcoming = heap_.peek()) {
       __builtin_prefetch(&state[upcoming->node]);
       __builtin_prefetch(&g_of[upcoming->node]);
     }
@@ -416,8 +426,8 @@ PlanResult GridSearch::plan(const PlanRequest& request) {
         state[next] = seen_word | static_cast<std::uint32_t>(m);
         g_of[next] = g;
         const HeapEntry entry{
-            g + FixedPointCosts::heuristic(tx - move_x[m], ty - move_y[m], tz - move_z[m]), tie(g),
-            static_cast<std::uint32_t>(next)};
+            g + FixedPointCosts::heuristic(tx - move_x[m], ty - move_y[m], tz - move_z[m]),
+            tie_of(g), static_cast<std::uint32_t>(next)};
         if (entry.f == same_f) {
           same_f_.push_back(entry);
         } else {

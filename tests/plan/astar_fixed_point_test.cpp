@@ -1,8 +1,7 @@
 // astar's fixed-point costs against independent references: the heuristic must equal the
 // obstacle-free grid distance under the same integer move costs (a brute-force Dijkstra over a
 // box of offsets), be exactly consistent over every move, and the rounded move costs must be the
-// nearest integers to √2 and √3 units (closed form in long double). The integer-keyed
-// BucketedHeap must pop exactly the minimum found by a linear scan.
+// nearest integers to √2 and √3 units (closed form in long double).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -16,8 +15,6 @@
 #include <utility>
 #include <vector>
 
-#include "heap_reference.hpp"
-#include "mavnav/map/generate.hpp"
 #include "mavnav/plan/grid_search.hpp"
 
 namespace mavnav::plan {
@@ -106,53 +103,6 @@ TEST(AstarFixedPoint, HeuristicIsExactlyConsistent) {
   check(70000, 69999, 3);
   check(-65536, 65535, -65534);
   check(1 << 20, -(1 << 19), 17);
-}
-
-struct Keyed {
-  std::uint64_t f;
-  std::uint32_t id;
-};
-struct KeyedFirst {
-  bool operator()(const Keyed& a, const Keyed& b) const {
-    return a.f < b.f || (a.f == b.f && a.id < b.id);
-  }
-};
-
-// Interleaved pushes and pops with keys at or above the last pop (as in A*) and some equal keys:
-// every pop must be the minimum of the live entries (linear scan). `span` is the key range above
-// the last pop; with width 2^0 and span ≫ kMaxBuckets keys share the overflow bucket.
-void check_integer_keys(int width_log2, std::uint64_t span, std::uint64_t seed) {
-  BucketedHeap<Keyed, KeyedFirst> heap;
-  map::SplitMix64 rng(seed);
-  for (int round = 0; round < 3; ++round) {
-    const std::uint64_t base = std::uint64_t{1000} * static_cast<std::uint64_t>(round);
-    heap.reset(base, width_log2);
-    std::vector<Keyed> live;
-    std::uint64_t last = base;
-    std::uint32_t next_id = 0;
-    for (int step = 0; step < 4000; ++step) {
-      if (live.empty() || rng.uniform() < 0.6) {
-        const auto f = last + static_cast<std::uint64_t>(rng.uniform() * static_cast<double>(span));
-        const Keyed item{f, next_id++};
-        heap.push(item);
-        live.push_back(item);
-      } else {
-        Keyed got{};
-        testing::pop_live_minimum(
-            heap, live, KeyedFirst{}, got,
-            "width 2^" + std::to_string(width_log2) + " step " + std::to_string(step));
-        if (::testing::Test::HasFatalFailure()) return;
-        last = got.f;
-      }
-    }
-    testing::drain_in_order(heap, live, KeyedFirst{});
-  }
-}
-
-TEST(AstarFixedPoint, IntegerKeyedBucketedHeapPopsTheMinimum) {
-  check_integer_keys(25, std::uint64_t{5} << 31, 3);  // astar's width, 5 voxels of spread
-  check_integer_keys(4, 200, 5);                      // many equal keys, few buckets
-  check_integer_keys(0, std::uint64_t{1} << 20, 7);   // keys past the last bucket
 }
 
 }  // namespace

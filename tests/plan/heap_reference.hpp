@@ -1,6 +1,5 @@
-// Linear-scan reference for the planners' open lists (BucketedHeap with double or integer keys):
-// a pop must return the minimum, under the heap's own order, of the entries pushed and not yet
-// popped. Items need `f` and a unique `id`.
+// Linear-scan reference for theta's open list (BucketedHeap): a pop must return the minimum, under
+// the heap's own order, of the entries pushed and not yet popped. Items need `f` and a unique `id`.
 #pragma once
 
 #include <gtest/gtest.h>

@@ -10,6 +10,7 @@
 #pragma once
 
 #include <algorithm>
+#include <bit>
 #include <chrono>
 #include <cstdint>
 #include <cstdlib>
@@ -150,22 +151,17 @@ class FourAryHeap {
   std::vector<Entry> items_;
 };
 
-// The open list of `astar`: entries bucketed by key (f) in buckets of a fixed width, the lowest
-// non-empty bucket kept as a FourAryHeap and the others as plain vectors. A push into a later
-// bucket is an append and the heap holds only the entries within one bucket width of the
+// The open list of `theta`: entries bucketed by a floating key (f) in buckets of a fixed width, the
+// lowest non-empty bucket kept as a FourAryHeap and the others as plain vectors. A push into a
+// later bucket is an append and the heap holds only the entries within one bucket width of the
 // minimum, so its sift-downs are short; the pop order is still exact, since every entry of a
 // later bucket has a larger key than every entry of the heap (the bucket index is a monotone
-// function of the key). Keys must not fall below the key of the last pop by more than a bucket
-// (true for A* with a consistent heuristic, whose f never decreases; a smaller key is kept in
-// the heap, so order stays exact). Keys beyond kMaxBuckets widths share the last bucket.
-// Entry::f is either a double (reset(double, double): any width) or an unsigned integer
-// (reset(key, width_log2): widths of 2^width_log2 key units, the bucket index one subtraction and
-// one shift).
+// function of the key). A key below the current bucket (any-angle f can drop) is kept in the
+// heap, so order stays exact. Keys beyond kMaxBuckets widths share the last bucket.
 template <typename Entry, typename Before>
 class BucketedHeap {
-  using Key = std::remove_cv_t<decltype(Entry::f)>;
-  static constexpr bool kIntegerKeys = std::is_integral_v<Key>;
-  static_assert(!kIntegerKeys || std::is_unsigned_v<Key>, "integer keys must be unsigned");
+  static_assert(std::is_floating_point_v<std::remove_cv_t<decltype(Entry::f)>>,
+                "BucketedHeap keys are floating; astar's integer keys use RingBucketQueue");
 
  public:
   static constexpr std::size_t kMaxBuckets = std::size_t{1} << 16;
@@ -179,37 +175,34 @@ class BucketedHeap {
 
   // Empties the queue for keys starting at `key_min`; keeps the vectors' storage for the next
   // query unless kPushesBeforeRelease entries went through it since the last release.
-  void reset(double key_min, double width) requires(!kIntegerKeys) {
-    clear_for_next_query();
+  void reset(double key_min, double width) {
+    if (pushes_ > kPushesBeforeRelease) {
+      std::vector<std::vector<Entry>>().swap(buckets_);
+      heap_.release();
+      pushes_ = 0;
+    }
+    for (std::size_t b = current_; b <= highest_ && b < buckets_.size(); ++b) buckets_[b].clear();
+    heap_.clear();
+    current_ = 0;
+    highest_ = 0;
+    size_ = 0;
     base_ = key_min;
     inverse_width_ = 1.0 / width;
-  }
-  void reset(Key key_min, int width_log2) requires kIntegerKeys {
-    clear_for_next_query();
-    base_ = key_min;
-    width_log2_ = width_log2;
   }
   [[nodiscard]] bool empty() const { return size_ == 0; }
   // The entry pop() returns next when it is already in the current bucket's heap, else nullptr
   // (for prefetching: the next bucket is heapified only when the heap runs dry).
   [[nodiscard]] const Entry* next_in_heap() const { return heap_.empty() ? nullptr : &heap_.top(); }
-  // Inlined into the search loops (out of line it was ≈ 60 instructions a push); the rare growth
+  // Inlined into the search loop (out of line it was ≈ 60 instructions a push); the rare growth
   // of the bucket table stays out of line.
   [[gnu::always_inline]] void push(const Entry& entry) {
     ++size_;
     ++pushes_;
     // The last bucket takes every larger key; once it is the current one, all go to the heap.
     std::size_t b = current_;
-    if constexpr (kIntegerKeys) {
-      if (entry.f > base_) {
-        const Key x = (entry.f - base_) >> width_log2_;
-        if (x > current_) b = x < kMaxBuckets - 1 ? static_cast<std::size_t>(x) : kMaxBuckets - 1;
-      }
-    } else {
-      const double x = (entry.f - base_) * inverse_width_;
-      if (x >= double(current_ + 1)) {
-        b = x < double(kMaxBuckets - 1) ? static_cast<std::size_t>(x) : kMaxBuckets - 1;
-      }
+    const double x = (entry.f - base_) * inverse_width_;
+    if (x >= double(current_ + 1)) {
+      b = x < double(kMaxBuckets - 1) ? static_cast<std::size_t>(x) : kMaxBuckets - 1;
     }
     if (b <= current_) {
       heap_.push(entry);
@@ -234,27 +227,148 @@ class BucketedHeap {
 
  private:
   [[gnu::noinline]] void grow(std::size_t b) { buckets_.resize(b + 1); }
-  void clear_for_next_query() {
-    if (pushes_ > kPushesBeforeRelease) {
-      std::vector<std::vector<Entry>>().swap(buckets_);
-      heap_.release();
-      pushes_ = 0;
-    }
-    for (std::size_t b = current_; b <= highest_ && b < buckets_.size(); ++b) buckets_[b].clear();
-    heap_.clear();
-    current_ = 0;
-    highest_ = 0;
-    size_ = 0;
-  }
 
   FourAryHeap<Entry, Before> heap_;
   std::vector<std::vector<Entry>> buckets_;
-  Key base_ = 0;
-  double inverse_width_ = 1.0;  // floating keys
-  int width_log2_ = 0;          // integer keys
+  double base_ = 0.0;
+  double inverse_width_ = 1.0;
   std::size_t current_ = 0;
   std::size_t highest_ = 0;
   std::size_t size_ = 0;
+  std::size_t pushes_ = 0;
+};
+
+// The open list of `astar`: entries keyed by an unsigned integer f, in buckets of 2^w key units
+// on a ring of buckets that covers the live keys. A* with a consistent heuristic pushes only keys
+// in [f_pop, f_pop + 2·c_max], f_pop being the key it last popped and c_max the largest move cost
+// (a move of cost c adds c to g and takes at most c off h), and f_pop never decreases; so every
+// live key lies within that spread of the current bucket. A key at or below the current bucket
+// goes to a FourAryHeap, a later key is appended to its bucket, and a key beyond the ring widens
+// the ring (never for A*'s keys; it keeps the order exact for any keys).
+//
+// When a bucket becomes current its entries are filtered by the caller's liveness test and then
+// sorted, and pop() takes the smaller of the sorted run's head and the heap's top. Why: in the
+// open spaces of the Moving AI maps most entries of a bucket are stale by the time it comes up
+// (their voxel was closed, or reached by a cheaper path, since they were pushed: 80 % of all
+// pops on DA1), and most of the rest share one f. Before, all of them went through a heap of
+// ≈ 48,000 entries (eight levels per pop); now each dead one costs one test, which streams
+// through the bucket and prefetches ahead, and the live ones one sort.
+template <typename Entry, typename Before>
+class RingBucketQueue {
+  static_assert(std::is_unsigned_v<std::remove_cv_t<decltype(Entry::f)>>,
+                "RingBucketQueue keys are unsigned integers");
+
+ public:
+  // Entries pushed between two releases of all storage (see BucketedHeap).
+  static constexpr std::size_t kPushesBeforeRelease = std::size_t{1} << 21;
+
+  // Empties the queue for keys from `key_min`, in buckets of 2^width_log2 key units, sized for
+  // keys up to `spread` above the last pop; keeps the storage unless kPushesBeforeRelease
+  // entries went through it since the last release.
+  void reset(std::uint64_t key_min, int width_log2, std::uint64_t spread) {
+    if (pushes_ > kPushesBeforeRelease) {
+      std::vector<std::vector<Entry>>().swap(ring_);
+      std::vector<Entry>().swap(run_);
+      heap_.release();
+      pushes_ = 0;
+    } else if (in_ring_ > 0) {
+      for (auto& bucket : ring_) bucket.clear();
+    }
+    heap_.clear();
+    run_.clear();
+    next_ = 0;
+    in_ring_ = 0;
+    width_log2_ = width_log2;
+    const std::uint64_t buckets = (spread >> width_log2) + 2;
+    if (ring_.size() < buckets) ring_.resize(std::bit_ceil(buckets));
+    mask_ = ring_.size() - 1;
+    current_ = key_min >> width_log2;
+  }
+  // True when no entry is held (dead ones included).
+  [[nodiscard]] bool empty() const {
+    return in_ring_ == 0 && heap_.empty() && next_ == run_.size();
+  }
+  // The entry pop() returns next if it is already known, else nullptr (for prefetching: the next
+  // bucket is filtered and sorted only when the current one runs dry).
+  [[nodiscard]] const Entry* peek() const {
+    if (next_ == run_.size()) return heap_.empty() ? nullptr : &heap_.top();
+    if (!heap_.empty() && Before{}(heap_.top(), run_[next_])) return &heap_.top();
+    return &run_[next_];
+  }
+  [[gnu::always_inline]] void push(const Entry& entry) {
+    ++pushes_;
+    const std::uint64_t b = entry.f >> width_log2_;
+    if (b <= current_) {
+      heap_.push(entry);
+      return;
+    }
+    if (b - current_ > mask_) [[unlikely]]
+      widen(b - current_);
+    ring_[b & mask_].push_back(entry);
+    ++in_ring_;
+  }
+  // Pops the first entry in order into `out`, skipping the entries of later buckets for which
+  // `live(entry)` is false when their bucket comes up (`live.prefetch(entry)` is called a few
+  // entries ahead of each test; entries pushed into the current bucket are not tested). Returns
+  // false when no entry is left.
+  template <class Live>
+  bool pop(Entry& out, Live& live) {
+    while (next_ == run_.size()) {
+      if (!heap_.empty()) {
+        out = heap_.pop();
+        return true;
+      }
+      if (in_ring_ == 0) return false;
+      do {
+        ++current_;
+      } while (ring_[current_ & mask_].empty());
+      load_run(ring_[current_ & mask_], live);
+    }
+    if (!heap_.empty() && Before{}(heap_.top(), run_[next_])) {
+      out = heap_.pop();
+    } else {
+      out = run_[next_++];
+    }
+    return true;
+  }
+
+ private:
+  static constexpr std::size_t kPrefetchAhead = 16;
+
+  template <class Live>
+  void load_run(std::vector<Entry>& bucket, Live& live) {
+    in_ring_ -= bucket.size();
+    run_.clear();
+    run_.swap(bucket);  // the bucket keeps the old run's storage
+    const std::size_t n = run_.size();
+    std::size_t kept = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (i + kPrefetchAhead < n) live.prefetch(run_[i + kPrefetchAhead]);
+      if (live(run_[i])) run_[kept++] = run_[i];
+    }
+    run_.resize(kept);
+    std::sort(run_.begin(), run_.end(), Before{});
+    next_ = 0;
+  }
+  // Rebuckets the ring's entries on a ring long enough for a key `distance` buckets ahead.
+  [[gnu::noinline]] void widen(std::uint64_t distance) {
+    std::vector<std::vector<Entry>> wider(std::bit_ceil(distance + 1));
+    const std::uint64_t wider_mask = wider.size() - 1;
+    for (auto& bucket : ring_) {
+      for (const Entry& e : bucket) wider[(e.f >> width_log2_) & wider_mask].push_back(e);
+    }
+    ring_.swap(wider);
+    mask_ = wider_mask;
+  }
+
+  FourAryHeap<Entry, Before> heap_;       // the current bucket's entries pushed after it came up
+  std::vector<Entry> run_;                // the current bucket's live entries, sorted
+  std::size_t next_ = 0;                  // run_[next_] pops next
+  std::vector<std::vector<Entry>> ring_;  // bucket b at ring_[b & mask_]
+  std::uint64_t mask_ = 0;
+  std::uint64_t current_ = 0;  // absolute index of the current bucket
+  int width_log2_ = 0;
+  std::size_t in_ring_ = 0;  // entries in ring_
   std::size_t pushes_ = 0;
 };
 
@@ -360,6 +474,11 @@ class GridSearch : public Planner {
       return (a.f < b.f) | ((a.f == b.f) & (a.tie < b.tie));
     }
   };
+  // The tie word of an entry with cost g: the complemented bits of g as a float (positive floats
+  // order as their bits; g is halved so the signed conversion cannot overflow).
+  static std::uint32_t tie_of(std::uint64_t g) {
+    return ~std::bit_cast<std::uint32_t>(static_cast<float>(static_cast<std::int64_t>(g >> 1)));
+  }
   // A voxel's search state in two arrays, split by how often it is read: a 4-byte state word
   // that every neighbour test reads first (four times as many voxels per cache line as a
   // 16-byte record), and g, read only for voxels this query has already seen.
@@ -376,7 +495,7 @@ class GridSearch : public Planner {
   ZeroedBuffer<std::uint32_t> state_;  // tag << kParentBits | parent move
   ZeroedBuffer<std::uint64_t> g_;      // cost units; valid where the tag says seen this query
   std::uint32_t query_ = 0;
-  BucketedHeap<HeapEntry, PopsFirst> heap_;
+  RingBucketQueue<HeapEntry, PopsFirst> heap_;
   std::vector<HeapEntry> same_f_;  // entries with the f of the node being expanded (LIFO)
   GridMoves moves_;
 };
