@@ -2,8 +2,9 @@
 // Theta* (`theta`).
 // - Moving AI 3D benchmark (Warframe maps, r = 0): per map and planner, CPU time per scenario
 //   (mean, median, p99; the thread's CPU clock, as the machine is shared), expansions per scenario
-//   and per second, scenarios whose length misses the published optimum (astar/jps; must be 0) and
-//   the time ratio to astar on the same scenarios (of the means, and the median and p99 of the
+//   and per second (and, as warm_*, the mean time and rate of a second pass over the same
+//   queries), scenarios whose length misses the published optimum (astar/jps; must be 0) and the
+//   time ratio to astar on the same scenarios (of the means, and the median and p99 of the
 //   per-query ratios); for theta also its line-of-sight tests per query and those of them that
 //   its shortcuts (sum test, cell and voxel walks) left to DistanceField::segment_clear.
 // - EuRoC power plant (data/euroc_power_plant_2015.bt, r = 0.5 m): 200 random connected queries
@@ -151,8 +152,9 @@ void BM_Queries(benchmark::State& state, const std::string& set, const std::stri
   auto* theta = dynamic_cast<mavnav::plan::LazyThetaStar*>(search.get());
   int wrong = 0;
   int failed = 0;
-  std::vector<double> ms;
-  for (auto _ : state) {
+  // One pass over the queries: per-query CPU ms into `ms`; `record` counts expansions, sight
+  // tests and wrong answers (the first pass only, as the second repeats it exactly).
+  const auto run_pass = [&](std::vector<double>& ms, bool record) {
     for (const Query& query : data->queries) {
       PlanRequest q;
       q.start = query.start;
@@ -163,6 +165,7 @@ void BM_Queries(benchmark::State& state, const std::string& set, const std::stri
       const PlanResult r = search->plan(q);
       ms.push_back(thread_cpu_ms() - t0);
       benchmark::DoNotOptimize(r.length_m);
+      if (!record) continue;
       expanded += r.stats.expanded;
       if (theta != nullptr) {
         sight_checks += theta->last_sight_checks();
@@ -175,7 +178,19 @@ void BM_Queries(benchmark::State& state, const std::string& set, const std::stri
         ++wrong;
       }
     }
-  }
+  };
+  std::vector<double> ms;
+  for (auto _ : state) run_pass(ms, true);
+  // The same queries again on the same planner: its workspace pages are now mapped, as they are
+  // for every query after the first few of a long-running planner (the first pass pays the page
+  // faults of first touch, up to a few hundred MB of zeroed pages on DA1 and BC1).
+  std::vector<double> warm_ms;
+  run_pass(warm_ms, false);
+  double warm_total_ms = 0.0;
+  for (const double t : warm_ms) warm_total_ms += t;
+  state.counters["warm_ms_mean"] = warm_total_ms / std::max<double>(1.0, double(warm_ms.size()));
+  state.counters["warm_expansions_per_s"] =
+      double(expanded) / std::max(warm_total_ms * 1e-3, 1e-12);
   double total_ms = 0.0;
   for (const double t : ms) total_ms += t;
   const double n = std::max<double>(1.0, double(ms.size()));

@@ -358,8 +358,20 @@ PlanResult LazyThetaStar::plan(const PlanRequest& request) {
     sight_walks_ = walks;
   };
   bool found = false;
-  while (!heap_.empty()) {
-    const HeapEntry top = heap_.pop();
+  // An entry waiting in a later bucket is dead once its voxel is closed: closed voxels stay
+  // closed, so it would be skipped below.
+  struct LiveEntry {
+    const std::uint32_t* state;
+    std::uint32_t closed;
+    void prefetch(const HeapEntry& e) const {
+      __builtin_prefetch(&state[static_cast<std::uint32_t>(e.order)]);
+    }
+    bool operator()(const HeapEntry& e) const {
+      return state[static_cast<std::uint32_t>(e.order)] >> 1 != closed;
+    }
+  } live{state, closed};
+  HeapEntry top{};
+  while (heap_.pop(top, live)) {
     const auto s = static_cast<std::uint32_t>(top.order);
     if (state[s] >> 1 == closed) continue;
     Link& current = links[s];
@@ -379,7 +391,7 @@ PlanResult LazyThetaStar::plan(const PlanRequest& request) {
       }
     }
     // The heap's next node was pushed long ago and is rarely still cached.
-    if (const HeapEntry* upcoming = heap_.next_in_heap()) {
+    if (const HeapEntry* upcoming = heap_.peek()) {
       const auto next = static_cast<std::uint32_t>(upcoming->order);
       // Its whole 3×3×3 neighbourhood: the neighbour tests of the next expansion miss the cache
       // on the rows above and below otherwise.

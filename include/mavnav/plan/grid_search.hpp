@@ -151,13 +151,87 @@ class FourAryHeap {
   std::vector<Entry> items_;
 };
 
+// The current bucket of the bucketed open lists below. When a bucket comes up, its entries are
+// filtered by the caller's liveness test and sorted; entries pushed into it after that go to a
+// FourAryHeap, and pop() takes the smaller of the sorted run's head and the heap's top, so the
+// order is exact. Why: in the open spaces of the Moving AI maps most entries of a bucket are
+// dead by the time it comes up (their voxel was closed, or for astar reached by a cheaper path,
+// since they were pushed: 80 % of astar's pops on DA1), and most of the rest share one f. Before,
+// all of them went through a heap of ≈ 48,000 entries (eight levels per pop); now a dead one
+// costs one test, which streams through the bucket with prefetches ahead, and the live ones one
+// sort. A liveness test provides `bool operator()(const Entry&)` (false: the entry can never be
+// the one that matters, so it may be dropped) and `void prefetch(const Entry&)`.
+template <typename Entry, typename Before>
+class CurrentBucket {
+ public:
+  void clear() {
+    heap_.clear();
+    run_.clear();
+    next_ = 0;
+  }
+  // Empties the bucket and gives its storage back.
+  void release() {
+    heap_.release();
+    std::vector<Entry>().swap(run_);
+    next_ = 0;
+  }
+  [[nodiscard]] bool empty() const { return next_ == run_.size() && heap_.empty(); }
+  // The entry pop() returns next; nullptr when empty.
+  [[nodiscard]] const Entry* peek() const {
+    if (next_ == run_.size()) return heap_.empty() ? nullptr : &heap_.top();
+    if (!heap_.empty() && Before{}(heap_.top(), run_[next_])) return &heap_.top();
+    return &run_[next_];
+  }
+  void push(const Entry& entry) { heap_.push(entry); }
+  // Makes `bucket`'s live entries the sorted run (the bucket is left empty, with the old run's
+  // storage); returns how many were dropped. Requires the run to be exhausted.
+  template <class Live>
+  std::size_t load(std::vector<Entry>& bucket, Live& live) {
+    run_.clear();
+    run_.swap(bucket);
+    const std::size_t n = run_.size();
+    std::size_t kept = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (i + kPrefetchAhead < n) live.prefetch(run_[i + kPrefetchAhead]);
+      if (live(run_[i])) run_[kept++] = run_[i];
+    }
+    run_.resize(kept);
+    std::sort(run_.begin(), run_.end(), Before{});
+    next_ = 0;
+    return n - kept;
+  }
+  // Requires !empty().
+  Entry pop() {
+    if (next_ == run_.size() || (!heap_.empty() && Before{}(heap_.top(), run_[next_]))) {
+      return heap_.pop();
+    }
+    return run_[next_++];
+  }
+
+ private:
+  static constexpr std::size_t kPrefetchAhead = 16;
+
+  FourAryHeap<Entry, Before> heap_;  // entries pushed into the bucket after it came up
+  std::vector<Entry> run_;           // its live entries when it came up, sorted
+  std::size_t next_ = 0;             // run_[next_] pops next
+};
+
+// A liveness test that keeps every entry.
+struct AllLive {
+  template <typename Entry>
+  void prefetch(const Entry& /*entry*/) const {}
+  template <typename Entry>
+  bool operator()(const Entry& /*entry*/) const {
+    return true;
+  }
+};
+
 // The open list of `theta`: entries bucketed by a floating key (f) in buckets of a fixed width, the
-// lowest non-empty bucket kept as a FourAryHeap and the others as plain vectors. A push into a
-// later bucket is an append and the heap holds only the entries within one bucket width of the
-// minimum, so its sift-downs are short; the pop order is still exact, since every entry of a
-// later bucket has a larger key than every entry of the heap (the bucket index is a monotone
-// function of the key). A key below the current bucket (any-angle f can drop) is kept in the
-// heap, so order stays exact. Keys beyond kMaxBuckets widths share the last bucket.
+// lowest non-empty bucket a CurrentBucket and the others plain vectors. A push into a later bucket
+// is an append, and the pop order is exact, since every entry of a later bucket has a larger key
+// than every entry of the current one (the bucket index is a monotone function of the key). A key
+// below the current bucket (any-angle f can drop) is kept in the current one, so order stays
+// exact. Keys beyond kMaxBuckets widths share the last bucket.
 template <typename Entry, typename Before>
 class BucketedHeap {
   static_assert(std::is_floating_point_v<std::remove_cv_t<decltype(Entry::f)>>,
@@ -178,34 +252,35 @@ class BucketedHeap {
   void reset(double key_min, double width) {
     if (pushes_ > kPushesBeforeRelease) {
       std::vector<std::vector<Entry>>().swap(buckets_);
-      heap_.release();
+      current_bucket_.release();
       pushes_ = 0;
     }
     for (std::size_t b = current_; b <= highest_ && b < buckets_.size(); ++b) buckets_[b].clear();
-    heap_.clear();
+    current_bucket_.clear();
     current_ = 0;
     highest_ = 0;
     size_ = 0;
     base_ = key_min;
     inverse_width_ = 1.0 / width;
   }
+  // True when no entry is held (dead ones included).
   [[nodiscard]] bool empty() const { return size_ == 0; }
-  // The entry pop() returns next when it is already in the current bucket's heap, else nullptr
-  // (for prefetching: the next bucket is heapified only when the heap runs dry).
-  [[nodiscard]] const Entry* next_in_heap() const { return heap_.empty() ? nullptr : &heap_.top(); }
+  // The entry pop() returns next when it is in the current bucket, else nullptr (for
+  // prefetching: the next bucket is loaded only when the current one runs dry).
+  [[nodiscard]] const Entry* peek() const { return current_bucket_.peek(); }
   // Inlined into the search loop (out of line it was ≈ 60 instructions a push); the rare growth
   // of the bucket table stays out of line.
   [[gnu::always_inline]] void push(const Entry& entry) {
     ++size_;
     ++pushes_;
-    // The last bucket takes every larger key; once it is the current one, all go to the heap.
+    // The last bucket takes every larger key; once it is the current one, all go to it.
     std::size_t b = current_;
     const double x = (entry.f - base_) * inverse_width_;
     if (x >= double(current_ + 1)) {
       b = x < double(kMaxBuckets - 1) ? static_cast<std::size_t>(x) : kMaxBuckets - 1;
     }
     if (b <= current_) {
-      heap_.push(entry);
+      current_bucket_.push(entry);
       return;
     }
     if (b >= buckets_.size()) [[unlikely]]
@@ -213,22 +288,34 @@ class BucketedHeap {
     buckets_[b].push_back(entry);
     highest_ = std::max(highest_, b);
   }
-  // Requires !empty().
-  Entry pop() {
-    if (heap_.empty()) {
+  // Pops the first entry in order into `out`, skipping the entries of later buckets for which
+  // `live` is false when their bucket comes up (see CurrentBucket; entries pushed into the
+  // current bucket are not tested). Returns false when no entry is left.
+  template <class Live>
+  bool pop(Entry& out, Live& live) {
+    while (current_bucket_.empty()) {
+      if (size_ == 0) return false;
       do {
         ++current_;
       } while (buckets_[current_].empty());
-      heap_.assign_from(buckets_[current_]);
+      size_ -= current_bucket_.load(buckets_[current_], live);
     }
     --size_;
-    return heap_.pop();
+    out = current_bucket_.pop();
+    return true;
+  }
+  // Requires !empty().
+  Entry pop() {
+    AllLive all;
+    Entry out{};
+    pop(out, all);
+    return out;
   }
 
  private:
   [[gnu::noinline]] void grow(std::size_t b) { buckets_.resize(b + 1); }
 
-  FourAryHeap<Entry, Before> heap_;
+  CurrentBucket<Entry, Before> current_bucket_;
   std::vector<std::vector<Entry>> buckets_;
   double base_ = 0.0;
   double inverse_width_ = 1.0;
@@ -239,20 +326,13 @@ class BucketedHeap {
 };
 
 // The open list of `astar`: entries keyed by an unsigned integer f, in buckets of 2^w key units
-// on a ring of buckets that covers the live keys. A* with a consistent heuristic pushes only keys
-// in [f_pop, f_pop + 2·c_max], f_pop being the key it last popped and c_max the largest move cost
-// (a move of cost c adds c to g and takes at most c off h), and f_pop never decreases; so every
-// live key lies within that spread of the current bucket. A key at or below the current bucket
-// goes to a FourAryHeap, a later key is appended to its bucket, and a key beyond the ring widens
-// the ring (never for A*'s keys; it keeps the order exact for any keys).
-//
-// When a bucket becomes current its entries are filtered by the caller's liveness test and then
-// sorted, and pop() takes the smaller of the sorted run's head and the heap's top. Why: in the
-// open spaces of the Moving AI maps most entries of a bucket are stale by the time it comes up
-// (their voxel was closed, or reached by a cheaper path, since they were pushed: 80 % of all
-// pops on DA1), and most of the rest share one f. Before, all of them went through a heap of
-// ≈ 48,000 entries (eight levels per pop); now each dead one costs one test, which streams
-// through the bucket and prefetches ahead, and the live ones one sort.
+// on a ring of buckets that covers the live keys; the current bucket is a CurrentBucket. A* with
+// a consistent heuristic pushes only keys in [f_pop, f_pop + 2·c_max], f_pop being the key it
+// last popped and c_max the largest move cost (a move of cost c adds c to g and takes at most c
+// off h), and f_pop never decreases; so every live key lies within that spread of the current
+// bucket. A key at or below the current bucket goes to the current bucket's heap, a later key is
+// appended to its bucket, and a key beyond the ring widens the ring (never for A*'s keys; it
+// keeps the order exact for any keys).
 template <typename Entry, typename Before>
 class RingBucketQueue {
   static_assert(std::is_unsigned_v<std::remove_cv_t<decltype(Entry::f)>>,
@@ -268,15 +348,12 @@ class RingBucketQueue {
   void reset(std::uint64_t key_min, int width_log2, std::uint64_t spread) {
     if (pushes_ > kPushesBeforeRelease) {
       std::vector<std::vector<Entry>>().swap(ring_);
-      std::vector<Entry>().swap(run_);
-      heap_.release();
+      current_bucket_.release();
       pushes_ = 0;
     } else if (in_ring_ > 0) {
       for (auto& bucket : ring_) bucket.clear();
     }
-    heap_.clear();
-    run_.clear();
-    next_ = 0;
+    current_bucket_.clear();
     in_ring_ = 0;
     width_log2_ = width_log2;
     const std::uint64_t buckets = (spread >> width_log2) + 2;
@@ -285,21 +362,15 @@ class RingBucketQueue {
     current_ = key_min >> width_log2;
   }
   // True when no entry is held (dead ones included).
-  [[nodiscard]] bool empty() const {
-    return in_ring_ == 0 && heap_.empty() && next_ == run_.size();
-  }
-  // The entry pop() returns next if it is already known, else nullptr (for prefetching: the next
-  // bucket is filtered and sorted only when the current one runs dry).
-  [[nodiscard]] const Entry* peek() const {
-    if (next_ == run_.size()) return heap_.empty() ? nullptr : &heap_.top();
-    if (!heap_.empty() && Before{}(heap_.top(), run_[next_])) return &heap_.top();
-    return &run_[next_];
-  }
+  [[nodiscard]] bool empty() const { return in_ring_ == 0 && current_bucket_.empty(); }
+  // The entry pop() returns next when it is in the current bucket, else nullptr (for
+  // prefetching: the next bucket is loaded only when the current one runs dry).
+  [[nodiscard]] const Entry* peek() const { return current_bucket_.peek(); }
   [[gnu::always_inline]] void push(const Entry& entry) {
     ++pushes_;
     const std::uint64_t b = entry.f >> width_log2_;
     if (b <= current_) {
-      heap_.push(entry);
+      current_bucket_.push(entry);
       return;
     }
     if (b - current_ > mask_) [[unlikely]]
@@ -308,48 +379,24 @@ class RingBucketQueue {
     ++in_ring_;
   }
   // Pops the first entry in order into `out`, skipping the entries of later buckets for which
-  // `live(entry)` is false when their bucket comes up (`live.prefetch(entry)` is called a few
-  // entries ahead of each test; entries pushed into the current bucket are not tested). Returns
-  // false when no entry is left.
+  // `live` is false when their bucket comes up (see CurrentBucket; entries pushed into the
+  // current bucket are not tested). Returns false when no entry is left.
   template <class Live>
   bool pop(Entry& out, Live& live) {
-    while (next_ == run_.size()) {
-      if (!heap_.empty()) {
-        out = heap_.pop();
-        return true;
-      }
+    while (current_bucket_.empty()) {
       if (in_ring_ == 0) return false;
       do {
         ++current_;
       } while (ring_[current_ & mask_].empty());
-      load_run(ring_[current_ & mask_], live);
+      std::vector<Entry>& bucket = ring_[current_ & mask_];
+      in_ring_ -= bucket.size();
+      current_bucket_.load(bucket, live);
     }
-    if (!heap_.empty() && Before{}(heap_.top(), run_[next_])) {
-      out = heap_.pop();
-    } else {
-      out = run_[next_++];
-    }
+    out = current_bucket_.pop();
     return true;
   }
 
  private:
-  static constexpr std::size_t kPrefetchAhead = 16;
-
-  template <class Live>
-  void load_run(std::vector<Entry>& bucket, Live& live) {
-    in_ring_ -= bucket.size();
-    run_.clear();
-    run_.swap(bucket);  // the bucket keeps the old run's storage
-    const std::size_t n = run_.size();
-    std::size_t kept = 0;
-    for (std::size_t i = 0; i < n; ++i) {
-      if (i + kPrefetchAhead < n) live.prefetch(run_[i + kPrefetchAhead]);
-      if (live(run_[i])) run_[kept++] = run_[i];
-    }
-    run_.resize(kept);
-    std::sort(run_.begin(), run_.end(), Before{});
-    next_ = 0;
-  }
   // Rebuckets the ring's entries on a ring long enough for a key `distance` buckets ahead.
   [[gnu::noinline]] void widen(std::uint64_t distance) {
     std::vector<std::vector<Entry>> wider(std::bit_ceil(distance + 1));
@@ -361,9 +408,7 @@ class RingBucketQueue {
     mask_ = wider_mask;
   }
 
-  FourAryHeap<Entry, Before> heap_;       // the current bucket's entries pushed after it came up
-  std::vector<Entry> run_;                // the current bucket's live entries, sorted
-  std::size_t next_ = 0;                  // run_[next_] pops next
+  CurrentBucket<Entry, Before> current_bucket_;
   std::vector<std::vector<Entry>> ring_;  // bucket b at ring_[b & mask_]
   std::uint64_t mask_ = 0;
   std::uint64_t current_ = 0;  // absolute index of the current bucket
