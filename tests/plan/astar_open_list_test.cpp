@@ -94,7 +94,9 @@ TEST(AstarOpenList, BucketedHeapStaysExactAcrossAStorageRelease) {
     std::sort(items.begin(), items.end(), Lower{});
     for (const Item& expected : items) {
       ASSERT_FALSE(heap.empty());
-      const Item got = heap.pop();
+      testing::AllLive all;
+      Item got{};
+      ASSERT_TRUE(heap.pop(got, all));
       ASSERT_EQ(got.id, expected.id) << "query " << query;
     }
     EXPECT_TRUE(heap.empty());

@@ -10,6 +10,16 @@
 
 namespace mavnav::plan::testing {
 
+// A liveness test (see CurrentBucket) that keeps every entry: the queue must then pop all of them.
+struct AllLive {
+  template <typename Entry>
+  void prefetch(const Entry& /*entry*/) const {}
+  template <typename Entry>
+  bool operator()(const Entry& /*entry*/) const {
+    return true;
+  }
+};
+
 // Pops `heap` once into `got` and checks it against the minimum of `live`, which loses that entry.
 // Callers stop on HasFatalFailure().
 template <class Heap, class Item, class Less>
@@ -19,7 +29,8 @@ void pop_live_minimum(Heap& heap, std::vector<Item>& live, Less less, Item& got,
   const Item expected = *best;
   live.erase(best);
   ASSERT_FALSE(heap.empty()) << context;
-  got = heap.pop();
+  AllLive all;
+  ASSERT_TRUE(heap.pop(got, all)) << context;
   ASSERT_EQ(got.id, expected.id) << context;
   ASSERT_EQ(got.f, expected.f) << context;
 }
@@ -32,7 +43,10 @@ void drain_in_order(Heap& heap, std::vector<Item>& live, Less less) {
     const Item expected = *best;
     live.erase(best);
     ASSERT_FALSE(heap.empty());
-    ASSERT_EQ(heap.pop().id, expected.id);
+    AllLive all;
+    Item got{};
+    ASSERT_TRUE(heap.pop(got, all));
+    ASSERT_EQ(got.id, expected.id);
   }
   EXPECT_TRUE(heap.empty());
 }

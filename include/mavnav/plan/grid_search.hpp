@@ -216,16 +216,6 @@ class CurrentBucket {
   std::size_t next_ = 0;             // run_[next_] pops next
 };
 
-// A liveness test that keeps every entry.
-struct AllLive {
-  template <typename Entry>
-  void prefetch(const Entry& /*entry*/) const {}
-  template <typename Entry>
-  bool operator()(const Entry& /*entry*/) const {
-    return true;
-  }
-};
-
 // The open list of `theta`: entries bucketed by a floating key (f) in buckets of a fixed width, the
 // lowest non-empty bucket a CurrentBucket and the others plain vectors. A push into a later bucket
 // is an append, and the pop order is exact, since every entry of a later bucket has a larger key
@@ -303,13 +293,6 @@ class BucketedHeap {
     --size_;
     out = current_bucket_.pop();
     return true;
-  }
-  // Requires !empty().
-  Entry pop() {
-    AllLive all;
-    Entry out{};
-    pop(out, all);
-    return out;
   }
 
  private:
