@@ -301,18 +301,9 @@ PlanResult GridSearch::plan(const PlanRequest& request) {
   // A* with the octile heuristic.
   const std::uint8_t* const traversable = trav.traversable.data();
   const auto count = static_cast<std::size_t>(stride_z_ * padded_size_.z());
-  if (state_.size() != count) {
-    state_.reset(count);
-    g_.reset(count);
-    query_ = 0;
-  }
-  query_ += 2;
-  if (query_ + 1 > kMaxTag) {  // wrapped: clear once every 2^26 queries (g needs no clearing)
-    state_.zero();
-    query_ = 2;
-  }
-  const std::uint32_t seen = query_;
-  const std::uint32_t closed = query_ + 1;
+  // Cleared once every 2^26 queries, when the tags wrap.
+  const std::uint32_t seen = next_query_tag(state_, g_, count, kMaxTag, query_);
+  const std::uint32_t closed = seen + 1;
   const std::uint32_t seen_word = seen << kParentBits;
   // Raw pointers and local copies: the compiler then keeps them in registers across the state,
   // g and heap stores of the inner loop.

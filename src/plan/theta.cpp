@@ -291,18 +291,9 @@ PlanResult LazyThetaStar::plan(const PlanRequest& request) {
   const auto goal_node = static_cast<std::uint32_t>(query.goal_node);
 
   const std::size_t count = trav.component.size();
-  if (state_.size() != count) {
-    state_.reset(count);
-    links_.reset(count);
-    query_ = 0;
-  }
-  query_ += 2;
-  if (query_ + 1 > kMaxTag) {  // wrapped: clear once every 2^30 queries (links need no clearing)
-    state_.zero();
-    query_ = 2;
-  }
-  const std::uint32_t seen = query_;
-  const std::uint32_t closed = query_ + 1;
+  // Cleared once every 2^30 queries, when the tags wrap.
+  const std::uint32_t seen = next_query_tag(state_, links_, count, kMaxTag, query_);
+  const std::uint32_t closed = seen + 1;
   const std::uint32_t seen_word = seen << 1;
   const std::uint32_t closed_word = closed << 1;
   // Raw pointers and local copies, kept in registers across the stores of the inner loop.

@@ -2,7 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdint>
 #include <cstdlib>
+#include <vector>
 
 #include "reference.hpp"
 #include "test_support.hpp"
@@ -112,6 +114,41 @@ TEST(GridSearch, SameQuerySameAnswerAcrossReuse) {
   ASSERT_EQ(first.status, fresh.status);
   EXPECT_EQ(first.waypoints, again.waypoints);
   EXPECT_EQ(first.waypoints, fresh.waypoints);
+}
+
+// The per-query tags of astar and theta (next_query_tag), counted by hand: a fresh workspace starts
+// at 2, tags advance by 2, and when the closed tag would pass the maximum the state is zeroed once
+// and the tags restart at 2 — otherwise the first query's marks would read as seen or closed by
+// the new tag 2. Records are never cleared (valid only where the tag says seen); a new size gives
+// zeroed buffers and restarts.
+TEST(GridSearch, QueryTagsWrapByClearingTheStateOnce) {
+  ZeroedBuffer<std::uint32_t> state;
+  ZeroedBuffer<std::uint64_t> records;
+  std::uint32_t query = 0;
+  constexpr std::uint32_t kMaxTag = 9;  // room for seen tags 2, 4, 6, 8 (closed 3 … 9)
+  std::vector<std::uint32_t> tags;
+  for (int q = 0; q < 5; ++q) {
+    const std::uint32_t seen = next_query_tag(state, records, 16, kMaxTag, query);
+    tags.push_back(seen);
+    if (q == 0) {
+      state[3] = seen;
+      state[4] = seen + 1;
+      records[3] = 77;
+    } else if (q < 4) {
+      EXPECT_EQ(state[3], 2U) << "cleared before the wrap, query " << q;
+    }
+  }
+  EXPECT_EQ(tags, (std::vector<std::uint32_t>{2, 4, 6, 8, 2}));
+  EXPECT_EQ(state[3], 0U);
+  EXPECT_EQ(state[4], 0U);
+  EXPECT_EQ(records[3], 77U);
+  state[5] = 1234;
+  records[5] = 1234;
+  EXPECT_EQ(next_query_tag(state, records, 32, kMaxTag, query), 2U);
+  EXPECT_EQ(state.size(), 32U);
+  EXPECT_EQ(records.size(), 32U);
+  EXPECT_EQ(state[5], 0U);
+  EXPECT_EQ(records[5], 0U);
 }
 
 }  // namespace

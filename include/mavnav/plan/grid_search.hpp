@@ -71,17 +71,22 @@ class ZeroedBuffer {
   std::size_t size_ = 0;
 };
 
-// Per-query stamps instead of clearing the workspace: sizes `nodes` for `count` voxels and returns
-// this query's "seen" stamp (its "closed" stamp is one more); clears once when the stamps wrap.
-template <class Buffer>
-std::uint32_t next_query_stamp(Buffer& nodes, std::size_t count, std::uint32_t& query) {
-  if (nodes.size() != count) {
-    nodes.reset(count);
+// Per-query tags instead of clearing the workspace (astar, theta): a voxel's state word holds the
+// tag of the last query that saw it, 2·k for "seen" and 2·k + 1 for "closed". Sizes `state` and
+// `records` (per-voxel data valid only where the tag says seen, so never cleared) for `count`
+// voxels, and returns this query's "seen" tag; when the "closed" tag would pass `max_tag`, clears
+// `state` once and starts again at 2 (0 and 1 stay "never seen": the zeroed state).
+template <class StateBuffer, class RecordBuffer>
+std::uint32_t next_query_tag(StateBuffer& state, RecordBuffer& records, std::size_t count,
+                             std::uint32_t max_tag, std::uint32_t& query) {
+  if (state.size() != count) {
+    state.reset(count);
+    records.reset(count);
     query = 0;
   }
   query += 2;
-  if (query == 0 || query + 1 == 0) {  // wrapped: clear once every 2³¹ queries
-    nodes.zero();
+  if (query + 1 > max_tag || query < 2) {
+    state.zero();
     query = 2;
   }
   return query;
