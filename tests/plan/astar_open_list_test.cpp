@@ -3,8 +3,8 @@
 // total order) whatever the bucket width, including keys below the last pop (any-angle f can
 // drop) and keys past the last bucket. RingBucketQueue (astar) must pop every live entry exactly
 // when it is the minimum of the live entries, in one non-decreasing sequence, whatever it does
-// with the dead ones, including keys past its ring and keys below the last pop; FourAryHeap::
-// assign_from must heapify any input.
+// with the dead ones, including keys past its ring and keys below the last pop; FourAryHeap must
+// pop any input in sorted order.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -103,7 +103,7 @@ TEST(AstarOpenList, BucketedHeapStaysExactAcrossAStorageRelease) {
   }
 }
 
-TEST(AstarOpenList, FourAryHeapAssignFromHeapifies) {
+TEST(AstarOpenList, FourAryHeapPopsInSortedOrder) {
   map::SplitMix64 rng(3);
   FourAryHeap<Item, Lower> heap;
   for (const int n : {0, 1, 2, 5, 17, 1000}) {
@@ -114,8 +114,7 @@ TEST(AstarOpenList, FourAryHeapAssignFromHeapifies) {
     }
     std::vector<Item> sorted = items;
     std::sort(sorted.begin(), sorted.end(), Lower{});
-    heap.assign_from(items);
-    EXPECT_TRUE(items.empty());
+    for (const Item& item : items) heap.push(item);
     for (const Item& expected : sorted) {
       ASSERT_FALSE(heap.empty());
       EXPECT_EQ(heap.pop().id, expected.id);

@@ -117,15 +117,6 @@ class FourAryHeap {
     }
     items_[i] = entry;
   }
-  // Replaces the heap's contents by `items` (left empty, with the heap's old storage: no
-  // allocation), heapified bottom-up in linear time.
-  void assign_from(std::vector<Entry>& items) {
-    items_.clear();
-    items_.swap(items);
-    const std::size_t n = items_.size();
-    if (n < 2) return;
-    for (std::size_t i = (n - 2) / 4 + 1; i-- > 0;) sift_down(i, items_[i]);
-  }
   Entry pop() {
     const Entry top = items_.front();
     const Entry last = items_.back();
