@@ -80,7 +80,7 @@ TEST(AstarOpenList, BucketedHeapKeysPastTheLastBucket) {
 // storage back must leave a queue that still pops in exact order (sorted by an independent sort).
 TEST(AstarOpenList, BucketedHeapStaysExactAcrossAStorageRelease) {
   using Heap = BucketedHeap<Item, Lower>;
-  const std::size_t per_query = Heap::kPushesBeforeRelease / 2 + 1;
+  const std::size_t per_query = kPushesBeforeRelease / 2 + 1;
   map::SplitMix64 rng(17);
   Heap heap;
   for (int query = 0; query < 4; ++query) {  // the third reset releases
@@ -258,7 +258,7 @@ TEST(AstarOpenList, RingBucketQueueWidensWhenFull) {
 // the storage back the queue must still pop in exact order (an independent sort).
 TEST(AstarOpenList, RingBucketQueueStaysExactAcrossAStorageRelease) {
   using Queue = RingBucketQueue<Keyed, KeyedFirst>;
-  const std::size_t per_query = Queue::kPushesBeforeRelease / 2 + 1;
+  const std::size_t per_query = kPushesBeforeRelease / 2 + 1;
   map::SplitMix64 rng(19);
   Queue queue;
   DeadByBit live;

@@ -147,6 +147,13 @@ class FourAryHeap {
   std::vector<Entry> items_;
 };
 
+// Entries a bucketed open list (BucketedHeap, RingBucketQueue) takes between two releases of all
+// its storage. Every vector's capacity is at most twice its largest size and every entry it ever
+// held was pushed, so the storage kept stays below ≈ 2 × this many entries (64 MiB of 16-byte
+// entries) however many queries reuse the queue; without it each of the 65,536 buckets kept its
+// own peak, and 10,000 BC1 queries grew the process to 7 GB.
+inline constexpr std::size_t kPushesBeforeRelease = std::size_t{1} << 21;
+
 // The current bucket of the bucketed open lists below. When a bucket comes up, its entries are
 // filtered by the caller's liveness test and sorted; entries pushed into it after that go to a
 // FourAryHeap, and pop() takes the smaller of the sorted run's head and the heap's top, so the
@@ -225,13 +232,6 @@ class BucketedHeap {
 
  public:
   static constexpr std::size_t kMaxBuckets = std::size_t{1} << 16;
-
-  // Entries pushed between two releases of all storage. Every vector's capacity is at most twice
-  // its largest size and every entry it ever held was pushed, so the storage kept stays below
-  // ≈ 2 × this many entries (64 MiB of 16-byte entries) however many queries reuse the queue;
-  // without it each of the 65,536 buckets kept its own peak, and 10,000 BC1 queries grew the
-  // process to 7 GB.
-  static constexpr std::size_t kPushesBeforeRelease = std::size_t{1} << 21;
 
   // Empties the queue for keys starting at `key_min`; keeps the vectors' storage for the next
   // query unless kPushesBeforeRelease entries went through it since the last release.
@@ -318,9 +318,6 @@ class RingBucketQueue {
                 "RingBucketQueue keys are unsigned integers");
 
  public:
-  // Entries pushed between two releases of all storage (see BucketedHeap).
-  static constexpr std::size_t kPushesBeforeRelease = std::size_t{1} << 21;
-
   // Empties the queue for keys from `key_min`, in buckets of 2^width_log2 key units, sized for
   // keys up to `spread` above the last pop; keeps the storage unless kPushesBeforeRelease
   // entries went through it since the last release.
