@@ -129,10 +129,11 @@ void BM_Queries(benchmark::State& state, const std::string& set, const std::stri
   }
   std::unique_ptr<mavnav::plan::Planner> search;
   if (planner == "jps") {
-    const char* limit = std::getenv("MAVNAV_JPS_MAX_JUMP");
-    search = limit == nullptr
-                 ? std::make_unique<mavnav::plan::JumpPointSearch>(*data->field)
-                 : std::make_unique<mavnav::plan::JumpPointSearch>(*data->field, std::atoi(limit));
+    // Body-diagonal ray limit, for measuring it (docs/plan.md); the other rays run to their end.
+    const char* limit = std::getenv("MAVNAV_JPS_BODY_LIMIT");
+    mavnav::plan::JumpPointSearch::RayLimits limits;
+    if (limit != nullptr) limits.body = std::atoi(limit);
+    search = std::make_unique<mavnav::plan::JumpPointSearch>(*data->field, limits);
   } else if (planner == "theta") {
     search = std::make_unique<mavnav::plan::LazyThetaStar>(*data->field);
   } else {

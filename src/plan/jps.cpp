@@ -38,7 +38,17 @@
 // wins a tie, as in the step-by-step ray, which tests the voxel before its ring). Negative
 // directions read the bits that end at p and take the highest bit instead. The padding layer is
 // blocked, so a ray leaves its row only through a blocked voxel and a goal bit found by position
-// difference is really on the row.
+// difference is really on the row. The same rule, evaluated once per radius for every voxel, gives
+// the forced[s] bitsets, and a scan then needs two loads per 56 steps (free bits, forced bits).
+//
+// Rays answered in advance. Without the goal and the limits, whether a ray from v stops at a jump
+// point depends on v + d alone: stops(v) = move v → v + d legal and (v + d is where the ray stops
+// by its own rule, or stops(v + d)) — for a straight ray, "its own rule" is forced(v + d); for a
+// face diagonal, a forced side move at v + d or a straight sub-ray from v + d that stops. So each
+// bitset is solved from the far end of the rays backwards (solve_along), and the face rays after
+// the straight ones they use. The goal changes the answer only where it is on the ray's row
+// (straight) or in the ray's plane (face diagonal: the goal itself, or a sub-ray reaching it);
+// those rays are walked step by step, and so are rays whose limit a row could exceed.
 #include "mavnav/plan/jps.hpp"
 
 #include <algorithm>
@@ -99,13 +109,16 @@ bool heap_after(double fa, double ga, std::int64_t na, std::uint32_t da, double 
 
 }  // namespace
 
-JumpPointSearch::JumpPointSearch(const map::DistanceField& field, int max_jump_steps,
-                                 int max_straight_steps)
-    : grid_search_(field), max_jump_(max_jump_steps), straight_limit_(max_straight_steps) {
-  if (max_jump_steps < 1 || max_straight_steps < 1) {
-    throw Error(ErrorKind::kBadInput, "jps: the jump limits must be at least 1 step, got " +
-                                          std::to_string(max_jump_steps) + " and " +
-                                          std::to_string(max_straight_steps));
+JumpPointSearch::JumpPointSearch(const map::DistanceField& field, const RayLimits& limits)
+    : grid_search_(field),
+      body_limit_(limits.body),
+      face_limit_(limits.face),
+      straight_limit_(limits.straight) {
+  if (limits.body < 1 || limits.face < 1 || limits.straight < 1) {
+    throw Error(ErrorKind::kBadInput, "jps: the ray limits must be at least 1 step, got " +
+                                          std::to_string(limits.body) + " (body), " +
+                                          std::to_string(limits.face) + " (face) and " +
+                                          std::to_string(limits.straight) + " (straight)");
   }
   const map::Index3 n = field.grid().size();
   if (n.maxCoeff() + 2 >= (1 << kStepBits)) {
@@ -121,6 +134,7 @@ JumpPointSearch::JumpPointSearch(const map::DistanceField& field, int max_jump_s
   for (int a = 0; a < 3; ++a) {
     const int j = (a + 1) % 3;
     const int k = (a + 2) % 3;
+    padded_extent_[a] = padded[a];
     bit_stride_[a][a] = 1;
     bit_stride_[a][j] = padded[a];
     bit_stride_[a][k] = padded[a] * padded[j];
@@ -128,6 +142,10 @@ JumpPointSearch::JumpPointSearch(const map::DistanceField& field, int max_jump_s
   // Every layout is a bijection onto [0, padded_count); two spare words for the 8-byte loads that
   // start near the end.
   bit_words_ = (kBitBias + padded_count_ + 63) / 64 + 2;
+  const std::int64_t longest = std::max({padded[0], padded[1], padded[2]});
+  exact_straight_ = straight_limit_ >= longest;
+  exact_face_ = exact_straight_ && face_limit_ >= longest;
+  probe_count_ = exact_face_ ? 18 : 6;
   const auto offset_of = [&](const map::Index3& d) {
     return d.x() * stride[0] + d.y() * stride[1] + d.z() * stride[2];
   };
@@ -153,6 +171,7 @@ JumpPointSearch::JumpPointSearch(const map::DistanceField& field, int max_jump_s
       }
     }
   }
+  int face_count = 0;
   for (m = 0; m < 26; ++m) {
     const map::Index3 d = dir_[m];
     // Sub-moves and the bounding box: every e with e_i ∈ {0, d_i}.
@@ -178,6 +197,8 @@ JumpPointSearch::JumpPointSearch(const map::DistanceField& field, int max_jump_s
       const int j = (axis + 1) % 3;
       const int k = (axis + 2) % 3;
       axis_[m] = axis;
+      slot_[m] = 2 * axis + (d[axis] < 0 ? 1 : 0);
+      probe_[m] = slot_[m];
       int r = 0;
       for (int v = -1; v <= 1; ++v) {
         for (int u = -1; u <= 1; ++u) {
@@ -212,6 +233,8 @@ JumpPointSearch::JumpPointSearch(const map::DistanceField& field, int max_jump_s
     } else if (level_[m] == 2) {
       int k = 0;
       while (d[k] != 0) ++k;
+      zero_axis_[m] = k;
+      probe_[m] = 6 + face_count++;
       const int i = (k + 1) % 3;
       const int j = (k + 2) % 3;
       for (int side = 0; side < 2; ++side) {
@@ -258,12 +281,15 @@ namespace {
 
 // The scan of one straight ray in one bit layout; returns the step count where the ray stops, or
 // −1 when it runs into a blocked voxel. `stop_step` (≥ 1) is the goal's step or the jump limit.
+// The forced voxels come from the precomputed bitset `forced` (one load per chunk) when it is
+// given, otherwise from the eight ring rows beside the ray.
 template <bool kPositive>
-std::int64_t scan_ray(const std::uint64_t* bits, std::int64_t pos,
+std::int64_t scan_ray(const std::uint64_t* bits, const std::uint64_t* forced, std::int64_t pos,
                       const std::array<std::int64_t, 8>& ring, std::int64_t stop_step) {
   std::array<std::uint64_t, 8> now{};
   std::array<std::uint64_t, 8> before{};
-  // Bounded: every load either decides the ray or advances kChunk steps towards `stop_step`.
+  // Bounded: every load either decides the ray or advances kChunk steps towards `stop_step` (or,
+  // with `forced`, towards the blocked padding at the row's end).
   for (std::int64_t s0 = 0;; s0 += kChunk) {
     std::uint64_t free_here = 0;
     std::uint64_t stop = 0;
@@ -272,28 +298,38 @@ std::int64_t scan_ray(const std::uint64_t* bits, std::int64_t pos,
       const std::int64_t base = pos + s0;
       free_here = load_bits(bits, base) >> 1;
       if ((free_here & 1U) == 0) return -1;  // the common case in clutter: blocked at once
-      for (int r = 0; r < 8; ++r) {
-        const std::uint64_t w = load_bits(bits, base + ring[r]);
-        now[r] = w >> 1;
-        before[r] = w;
+      if (forced != nullptr) {
+        stop = load_bits(forced, base + 1);
+      } else {
+        for (int r = 0; r < 8; ++r) {
+          const std::uint64_t w = load_bits(bits, base + ring[r]);
+          now[r] = w >> 1;
+          before[r] = w;
+        }
+        stop = forced_steps(now, before);
       }
       const std::int64_t i = stop_step - s0 - 1;
-      if (i < kChunk) stop = std::uint64_t{1} << i;
+      if (i < kChunk) stop |= std::uint64_t{1} << i;
     } else {
       // Bit i ↔ step s0 + kChunk − i.
       const std::int64_t base = pos - s0 - kChunk;
       free_here = load_bits(bits, base);
       if ((free_here >> (kChunk - 1) & 1U) == 0) return -1;
-      for (int r = 0; r < 8; ++r) {
-        const std::uint64_t w = load_bits(bits, base + ring[r]);
-        now[r] = w;
-        before[r] = w >> 1;
+      if (forced != nullptr) {
+        stop = load_bits(forced, base);
+      } else {
+        for (int r = 0; r < 8; ++r) {
+          const std::uint64_t w = load_bits(bits, base + ring[r]);
+          now[r] = w;
+          before[r] = w >> 1;
+        }
+        stop = forced_steps(now, before);
       }
       const std::int64_t i = s0 + kChunk - stop_step;
-      if (i >= 0) stop = std::uint64_t{1} << i;
+      if (i >= 0) stop |= std::uint64_t{1} << i;
     }
     const std::uint64_t blocked = ~free_here & kScanBits;
-    stop = (stop | forced_steps(now, before)) & kScanBits;
+    stop &= kScanBits;
     if ((blocked | stop) == 0) continue;
     // Index k of the first event, step s0 + 1 + k; blocked first on a tie.
     int first_blocked = 64;
@@ -312,28 +348,82 @@ std::int64_t scan_ray(const std::uint64_t* bits, std::int64_t pos,
   }
 }
 
+// Occluded fills: every bit of `seed`, spread through the runs of `through` below it (towards
+// bit 0) or above it (towards bit 63) — a Kogge–Stone prefix over the 64 bits.
+inline std::uint64_t fill_down(std::uint64_t seed, std::uint64_t through) {
+  for (int shift = 1; shift < 64; shift *= 2) {
+    seed |= through & (seed >> shift);
+    through &= through >> shift;
+  }
+  return seed;
+}
+inline std::uint64_t fill_up(std::uint64_t seed, std::uint64_t through) {
+  for (int shift = 1; shift < 64; shift *= 2) {
+    seed |= through & (seed << shift);
+    through &= through << shift;
+  }
+  return seed;
+}
+
 }  // namespace
 
 std::int64_t JumpPointSearch::jump_straight(const Cursor& from, int move) const {
   const int a = axis_[move];
   const bool positive = dir_[move][a] > 0;
   const std::int64_t pos = from.bit[a];
-  std::int64_t stop_step = straight_limit_;
   const std::int64_t to_goal = positive ? goal_bit_[a] - pos : pos - goal_bit_[a];
-  if (to_goal >= 1 && to_goal < stop_step) stop_step = to_goal;
-  const std::int64_t steps = positive ? scan_ray<true>(bits_[a], pos, ring_bits_[move], stop_step)
-                                      : scan_ray<false>(bits_[a], pos, ring_bits_[move], stop_step);
-  return steps < 0 ? -1 : from.node + steps * offset_[move];
+  std::int64_t steps = -1;
+  if (exact_straight_) {
+    // A goal further away than a row is not on this row; without it, the ray stops only if its
+    // precomputed bit says so.
+    const bool goal_ahead = to_goal >= 1 && to_goal < padded_extent_[a];
+    const int s = slot_[move];
+    if (!goal_ahead && !probe(from.bit[0], move)) return -1;
+    const std::int64_t stop_step = goal_ahead ? to_goal : std::numeric_limits<std::int64_t>::max();
+    steps = positive ? scan_ray<true>(bits_[a], forced_[s], pos, ring_bits_[move], stop_step)
+                     : scan_ray<false>(bits_[a], forced_[s], pos, ring_bits_[move], stop_step);
+  } else {
+    std::int64_t stop_step = straight_limit_;
+    if (to_goal >= 1 && to_goal < stop_step) stop_step = to_goal;
+    steps = positive ? scan_ray<true>(bits_[a], nullptr, pos, ring_bits_[move], stop_step)
+                     : scan_ray<false>(bits_[a], nullptr, pos, ring_bits_[move], stop_step);
+  }
+  return steps;
+}
+
+bool JumpPointSearch::straight_stops(const Cursor& from, int move) const {
+  if (exact_straight_) {
+    const int a = axis_[move];
+    const std::int64_t pos = from.bit[a];
+    const std::int64_t to_goal = dir_[move][a] > 0 ? goal_bit_[a] - pos : pos - goal_bit_[a];
+    if (to_goal < 1 || to_goal >= padded_extent_[a]) {
+      return probe(from.bit[0], move);
+    }
+  }
+  return jump_straight(from, move) >= 0;
+}
+
+// Whether the goal can end a face ray from `from` other than by the ray's own rule: only when it
+// lies in the ray's plane (the goal itself, or on a sub-ray from a voxel of the ray).
+bool JumpPointSearch::face_stops(const Cursor& from, int move) const {
+  const int k = zero_axis_[move];
+  if (exact_face_ && from.voxel[k] != goal_voxel_[k]) {
+    return probe(from.bit[0], move);
+  }
+  return jump_face(from, move) >= 0;
 }
 
 std::int64_t JumpPointSearch::jump_face(const Cursor& from, int move) const {
+  const int k = zero_axis_[move];
+  const bool goal_in_plane = from.voxel[k] == goal_voxel_[k];
+  if (exact_face_ && !goal_in_plane && !probe(from.bit[0], move)) return -1;
   const std::int64_t step = offset_[move];
   const std::int64_t side_a = box_[move][0];
   const std::int64_t side_b = box_[move][1];
   const int ray_a = sub_rays_[move][0];
   const int ray_b = sub_rays_[move][1];
   Cursor here = from;
-  for (int steps = 1;; ++steps) {
+  for (std::int64_t steps = 1;; ++steps) {
     const std::int64_t previous = here.node;
     here.node += step;
     if (!traversable_[here.node] || !traversable_[previous + side_a] ||
@@ -341,21 +431,23 @@ std::int64_t JumpPointSearch::jump_face(const Cursor& from, int move) const {
       return -1;
     }
     for (int a = 0; a < 3; ++a) here.bit[a] += bit_offset_[a][move];
-    if (here.node == goal_node_ || steps >= max_jump_) return here.node;
-    if (face_forced_here(here.node, move)) return here.node;
-    if (jump_straight(here, ray_a) >= 0 || jump_straight(here, ray_b) >= 0) return here.node;
+    here.voxel += dir_[move];
+    if (here.node == goal_node_ || steps >= face_limit_) return steps;
+    if (face_forced_here(here.node, move)) return steps;
+    if (straight_stops(here, ray_a) || straight_stops(here, ray_b)) return steps;
   }
 }
 
 std::int64_t JumpPointSearch::jump_body(const Cursor& from, int move) const {
   Cursor here = from;
-  for (int steps = 1;; ++steps) {
+  for (std::int64_t steps = 1;; ++steps) {
     if (!move_allowed(here.node, move)) return -1;
     here.node += offset_[move];
     for (int a = 0; a < 3; ++a) here.bit[a] += bit_offset_[a][move];
-    if (here.node == goal_node_ || steps >= max_jump_) return here.node;
+    here.voxel += dir_[move];
+    if (here.node == goal_node_ || steps >= body_limit_) return steps;
     for (const int ray : sub_rays_[move]) {
-      if (jump(here, ray) >= 0) return here.node;
+      if (level_[ray] == 1 ? straight_stops(here, ray) : face_stops(here, ray)) return steps;
     }
   }
 }
@@ -373,7 +465,7 @@ std::int64_t JumpPointSearch::jump(const Cursor& from, int move) const {
 
 JumpPointSearch::Cursor JumpPointSearch::cursor_at(std::int64_t node) const {
   const map::Index3 v = grid_search_.unpadded(node) + map::Index3::Ones();
-  Cursor c{node, {}};
+  Cursor c{node, {}, v};
   for (int a = 0; a < 3; ++a) {
     c.bit[a] = kBitBias + v.x() * bit_stride_[a][0] + v.y() * bit_stride_[a][1] +
                v.z() * bit_stride_[a][2];
@@ -411,10 +503,158 @@ void JumpPointSearch::bind(const Traversability& traversability, std::int64_t go
         }
       }
     }
+    if (exact_straight_) build_ray_bits(*slot);
   }
   for (int a = 0; a < 3; ++a) bits_[a] = slot->bits[a].data();
+  for (int s = 0; s < 6 && exact_straight_; ++s) {
+    forced_[s] = slot->forced[s].data();
+  }
+  probes_ = slot->probes.data();
   goal_node_ = goal_node;
-  goal_bit_ = cursor_at(goal_node).bit;
+  const Cursor goal = cursor_at(goal_node);
+  goal_bit_ = goal.bit;
+  goal_voxel_ = goal.voxel;
+}
+
+namespace {
+
+// Writes the low kChunk bits of `chunk` at bit position `pos` of the zeroed array `words`.
+inline void store_bits(std::vector<std::uint64_t>& words, std::int64_t pos, std::uint64_t chunk) {
+  const auto w = static_cast<std::size_t>(pos >> 6);
+  const int shift = static_cast<int>(pos & 63);
+  words[w] |= chunk << shift;
+  if (shift > 64 - kChunk) words[w + 1] |= chunk >> (64 - shift);
+}
+
+// out(p) = keep(p) and (seed(p + delta) or out(p + delta)) for every position p of [lo, hi):
+// a ray rule whose answer at p is the answer one step further on, solved from the far end of the
+// rays. `keep` and `seed` give the bits of 57 positions from a position, as load_bits does.
+// Chunks are narrower than |delta|, so out(p + delta) is final when it is read.
+template <typename Keep, typename Seed>
+void solve_along(std::vector<std::uint64_t>& out, std::int64_t delta, std::int64_t lo,
+                 std::int64_t hi, const Keep& keep, const Seed& seed) {
+  const std::int64_t width = std::min<std::int64_t>(kChunk, delta < 0 ? -delta : delta);
+  const std::uint64_t mask = (std::uint64_t{1} << width) - 1;
+  const std::int64_t chunks = (hi - lo + width - 1) / width;
+  for (std::int64_t c = 0; c < chunks; ++c) {
+    const std::int64_t base = lo + (delta > 0 ? chunks - 1 - c : c) * width;
+    const std::uint64_t k = keep(base) & mask;
+    if (k == 0) continue;
+    const std::uint64_t ahead = seed(base + delta) | load_bits(out.data(), base + delta);
+    store_bits(out, base, k & ahead & mask);
+  }
+}
+
+}  // namespace
+
+void JumpPointSearch::build_ray_bits(BitRows& rows) const {
+  const std::int64_t words = bit_words_;
+  const auto empty = [&] { return std::vector<std::uint64_t>(static_cast<std::size_t>(words), 0); };
+  // Layers 0 and the last of a layout, and rows 0 and the last of the others, are padding (never
+  // forced, never stopping); leaving them out keeps every neighbour load inside the arrays.
+  const auto interior = [&](int a) {
+    const std::int64_t layer = bit_stride_[a][(a + 2) % 3];
+    const std::int64_t row = padded_extent_[a];
+    return std::pair{kBitBias + layer + row, kBitBias + padded_count_ - layer - row};
+  };
+  // The forced-neighbour rule of scan_ray, 56 positions at a time, in layout `a` with ring
+  // offsets `ring` and one step back along the ray at `back`.
+  const auto forced_at = [](const std::uint64_t* free_bits, std::int64_t pos,
+                            const std::array<std::int64_t, 8>& ring, std::int64_t back) {
+    std::array<std::uint64_t, 8> now{};
+    std::array<std::uint64_t, 8> before{};
+    for (int r = 0; r < 8; ++r) {
+      now[r] = load_bits(free_bits, pos + ring[r]);
+      before[r] = load_bits(free_bits, pos + back + ring[r]);
+    }
+    return load_bits(free_bits, pos) & forced_steps(now, before) & kScanBits;
+  };
+  std::array<std::vector<std::uint64_t>, 18> rays;  // by probe index
+  const std::uint64_t* free0 = rows.bits[0].data();
+  const auto free_at = [free0](std::int64_t pos) { return load_bits(free0, pos); };
+  for (int m = 0; m < 26; ++m) {
+    if (level_[m] != 1) continue;
+    const int a = axis_[m];
+    const int s = slot_[m];
+    const std::int64_t sigma = dir_[m][a];
+    const std::uint64_t* free_bits = rows.bits[a].data();
+    std::vector<std::uint64_t>& forced = rows.forced[s];
+    forced = empty();
+    const auto [lo, hi] = interior(a);
+    for (std::int64_t base = lo; base < hi; base += kChunk) {
+      if ((load_bits(free_bits, base) & kScanBits) == 0) continue;
+      const std::uint64_t f = forced_at(free_bits, base, ring_bits_[m], -sigma);
+      if (f != 0) store_bits(forced, base, f);
+    }
+    // stops(v) = free(v + d) and (forced(v + d) or stops(v + d)), in layout 0.
+    std::vector<std::uint64_t>& stops = rays[probe_[m]];
+    stops = empty();
+    if (a != 0) {
+      const auto [lo0, hi0] = interior(0);
+      const std::int64_t d = offset_[m];
+      solve_along(
+          stops, d, lo0, hi0, [&](std::int64_t pos) { return free_at(pos) & free_at(pos + d); },
+          [&](std::int64_t pos) { return forced_at(free0, pos, ring_[m], -d); });
+      continue;
+    }
+    // Along x the ray is the row itself: with T(w) = forced(w) or (free(w) and T(w + sigma)),
+    // stops(v) = T(v + sigma), one occluded fill per word, carried from word to word.
+    std::uint64_t previous = 0;  // T of the word processed before (the neighbour along -sigma)
+    for (std::int64_t i = 0; i < words; ++i) {
+      const auto w = static_cast<std::size_t>(sigma > 0 ? words - 1 - i : i);
+      const std::uint64_t through = free0[w] & ~forced[w];
+      std::uint64_t t = 0;
+      if (sigma > 0) {
+        t = fill_down(forced[w] | (through & (previous << 63)), through);
+        stops[w] = (t >> 1) | (previous << 63);
+      } else {
+        t = fill_up(forced[w] | (through & (previous >> 63)), through);
+        stops[w] = (t << 1) | (previous >> 63);
+      }
+      previous = t;
+    }
+  }
+  const auto interleave = [&] {
+    const auto count = static_cast<std::size_t>(probe_count_);
+    rows.probes.assign(static_cast<std::size_t>(words) * count, 0);
+    for (std::size_t k = 0; k < count; ++k) {
+      for (std::size_t q = 0; q < static_cast<std::size_t>(words); ++q) {
+        rows.probes[q * count + k] = rays[k][q];
+      }
+      std::vector<std::uint64_t>().swap(rays[k]);
+    }
+  };
+  if (!exact_face_) {
+    interleave();
+    return;
+  }
+  // Face rays, in layout 0: face_stops(v) = move allowed from v and, at w = v + d, a forced side
+  // move, a stopping straight sub-ray, or face_stops(w).
+  const auto [lo0, hi0] = interior(0);
+  for (int m = 0; m < 26; ++m) {
+    if (level_[m] != 2) continue;
+    const std::int64_t d = offset_[m];
+    const std::uint64_t* stops_a = rays[probe_[sub_rays_[m][0]]].data();
+    const std::uint64_t* stops_b = rays[probe_[sub_rays_[m][1]]].data();
+    const std::int64_t side_a = box_[m][0];
+    const std::int64_t side_b = box_[m][1];
+    const auto allowed = [&](std::int64_t pos) {
+      return free_at(pos) & free_at(pos + d) & free_at(pos + side_a) & free_at(pos + side_b);
+    };
+    const auto stops_at = [&](std::int64_t pos) {
+      std::uint64_t forced_side = 0;
+      for (int side = 0; side < 2; ++side) {
+        const auto& cells = side_cells_[m][side];
+        forced_side |=
+            free_at(pos + side_step_[m][side]) &
+            ~(free_at(pos + cells[0]) & free_at(pos + cells[1]) & free_at(pos + cells[2]));
+      }
+      return forced_side | load_bits(stops_a, pos) | load_bits(stops_b, pos);
+    };
+    rays[probe_[m]] = empty();
+    solve_along(rays[probe_[m]], d, lo0, hi0, allowed, stops_at);
+  }
+  interleave();
 }
 
 std::optional<map::Index3> JumpPointSearch::jump_from(double radius_m, const map::Index3& from,
@@ -440,9 +680,9 @@ std::optional<map::Index3> JumpPointSearch::jump_from(double radius_m, const map
   bind(t, grid_search_.padded_index(goal));
   int move = 0;
   while (dir_[move] != direction) ++move;
-  const std::int64_t end = jump(cursor_at(node), move);
-  if (end < 0) return std::nullopt;
-  return grid_search_.unpadded(end);
+  const std::int64_t steps = jump(cursor_at(node), move);
+  if (steps < 0) return std::nullopt;
+  return grid_search_.unpadded(node + steps * offset_[move]);
 }
 
 std::uint32_t JumpPointSearch::successors(std::int64_t node, std::uint32_t arrivals) const {
@@ -482,44 +722,39 @@ PlanResult JumpPointSearch::plan(const PlanRequest& request) {
   bind(*query.traversability, query.goal_node);
   const std::int64_t start_node = query.start_node;
 
-  if (g_.size() != static_cast<std::size_t>(padded_count_)) {
+  if (state_.size() != static_cast<std::size_t>(padded_count_)) {
     // Zeroed (calloc) arrays: stamp 0 marks every voxel unseen, and pages no search reaches are
     // never touched (the old up-front fill cost ≈ 1 s of the first query on a 67 M-voxel map).
-    g_.reset(static_cast<std::size_t>(padded_count_));
+    state_.reset(static_cast<std::size_t>(padded_count_));
     parent_.reset(static_cast<std::size_t>(padded_count_));
-    arrived_.reset(static_cast<std::size_t>(padded_count_));
-    stamp_.reset(static_cast<std::size_t>(padded_count_));
     query_ = 0;
   }
   if (++query_ == 0) {  // wrapped: clear once every 2³² queries
-    stamp_.zero();
+    state_.zero();
     query_ = 1;
   }
   const std::uint32_t seen = query_;
-  const map::Index3 goal_v = grid_search_.unpadded(goal_node_);
-  const auto h = [&](std::int64_t node) {
-    const map::Index3 v = grid_search_.unpadded(node);
-    return octile_distance(goal_v.x() - v.x(), goal_v.y() - v.y(), goal_v.z() - v.z());
+  const auto h = [&](const map::Index3& voxel) {
+    return octile_distance(goal_voxel_.x() - voxel.x(), goal_voxel_.y() - voxel.y(),
+                           goal_voxel_.z() - voxel.z());
   };
   const auto after = [](const HeapEntry& a, const HeapEntry& b) {
     return heap_after(a.f, a.g, a.node, a.directions, b.f, b.g, b.node, b.directions);
   };
-  const auto push = [&](double g, std::int64_t node, std::uint32_t directions) {
-    heap_.push_back({g + h(node), g, node, directions});
+  const auto push = [&](double g, double h_next, std::int64_t node, std::uint32_t directions) {
+    heap_.push_back({g + h_next, g, node, directions});
     std::push_heap(heap_.begin(), heap_.end(), after);
   };
 
   heap_.clear();
-  stamp_[start_node] = seen;
-  g_[start_node] = 0.0;
-  arrived_[start_node] = kStartBit;
-  push(0.0, start_node, kStartBit);
+  state_[start_node] = {0.0, seen, kStartBit};
+  push(0.0, h(cursor_at(start_node).voxel), start_node, kStartBit);
   bool found = false;
   while (!heap_.empty()) {
     std::pop_heap(heap_.begin(), heap_.end(), after);
     const HeapEntry top = heap_.back();
     heap_.pop_back();
-    if (top.g > g_[top.node] + kTieVoxels) continue;  // superseded by a cheaper arrival
+    if (top.g > state_[top.node].g + kTieVoxels) continue;  // superseded by a cheaper arrival
     if (top.node == goal_node_) {
       found = true;
       break;
@@ -529,25 +764,31 @@ PlanResult JumpPointSearch::plan(const PlanRequest& request) {
     }
     const std::uint32_t moves = successors(top.node, top.directions);
     const Cursor here = cursor_at(top.node);
+    // All rays first, their ends' state prefetched, then the updates: the ends are far apart in
+    // the grid, and their cache misses overlap with the remaining rays instead of each stalling.
+    int ends = 0;
     for (std::uint32_t rest = moves; rest != 0; rest &= rest - 1) {
       const int e = std::countr_zero(rest);
-      const std::int64_t next = jump(here, e);
-      if (next < 0) continue;
-      const std::int64_t steps = (next - top.node) / offset_[e];
+      const std::int64_t steps = jump(here, e);
+      if (steps < 0) continue;
+      const std::int64_t next = top.node + steps * offset_[e];
+      __builtin_prefetch(&state_[next]);
+      ray_ends_[static_cast<std::size_t>(ends++)] = {next, steps, e};
+    }
+    for (int i = 0; i < ends; ++i) {
+      const auto [next, steps, e] = ray_ends_[static_cast<std::size_t>(i)];
       const double g = top.g + static_cast<double>(steps) * cost_[e];
       const std::uint32_t bit = 1U << e;
-      const std::uint32_t parent =
-          static_cast<std::uint32_t>(e) << kStepBits | static_cast<std::uint32_t>(steps);
-      if (stamp_[next] != seen || g < g_[next] - kTieVoxels) {
-        stamp_[next] = seen;
-        g_[next] = g;
-        parent_[next] = parent;
-        arrived_[next] = bit;
-        push(g, next, bit);
-      } else if (g <= g_[next] + kTieVoxels && (arrived_[next] & bit) == 0) {
+      NodeState& state = state_[next];
+      if (state.stamp != seen || g < state.g - kTieVoxels) {
+        state = {g, seen, bit};
+        parent_[next] =
+            static_cast<std::uint32_t>(e) << kStepBits | static_cast<std::uint32_t>(steps);
+        push(g, h(here.voxel + static_cast<int>(steps) * dir_[e]), next, bit);
+      } else if (g <= state.g + kTieVoxels && (state.arrived & bit) == 0) {
         // Another optimal arrival direction: expand this voxel again for its successors.
-        arrived_[next] |= bit;
-        push(g_[next], next, bit);
+        state.arrived |= bit;
+        push(state.g, h(here.voxel + static_cast<int>(steps) * dir_[e]), next, bit);
       }
     }
   }

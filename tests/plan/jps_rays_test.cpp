@@ -35,7 +35,8 @@ struct NaiveRays {
   const map::DistanceField& field;
   double r;
   Index3 goal;
-  long long diagonal_limit;
+  long long body_limit;
+  long long face_limit;
   long long straight_limit;
 
   [[nodiscard]] bool free(const Index3& v) const { return traversable(field, r, v); }
@@ -93,7 +94,12 @@ struct NaiveRays {
     for (long long steps = 1;; ++steps) {
       if (!move_legal(field, r, v, d)) return std::nullopt;
       v += d;
-      if (v == goal || steps >= (level(d) == 1 ? straight_limit : diagonal_limit)) return v;
+      const int kind = level(d);
+      if (v == goal || steps >= (kind == 1   ? straight_limit
+                                 : kind == 2 ? face_limit
+                                             : body_limit)) {
+        return v;
+      }
       if (level(d) == 1 && straight_forced(v, d)) return v;
       if (level(d) == 2 && face_forced(v, d)) return v;
       if (level(d) >= 2) {
@@ -141,6 +147,7 @@ TEST(JpsRays, BitScanRaysEqualStepByStepRays) {
   long long compared = 0;
   long long stopped = 0;
   long long at_goal = 0;
+  long long beside_goal = 0;
   long long long_rays = 0;
   const Index3 sizes[] = {Index3(150, 70, 9), Index3(9, 140, 11), Index3(13, 11, 130),
                           Index3(70, 66, 20)};
@@ -150,9 +157,15 @@ TEST(JpsRays, BitScanRaysEqualStepByStepRays) {
     const map::VoxelGrid grid = ray_map(size, noise, seed, 4 + int(seed % 3) * 4);
     const map::DistanceField field(grid, map::UnknownPolicy::kOccupied);
     map::SplitMix64 rng(seed * 31 + 7);
-    for (const auto& [limit, straight_limit] :
-         {std::pair{1, 1}, std::pair{8, 8}, std::pair{8, 1 << 30}, std::pair{1 << 30, 1 << 30}}) {
-      JumpPointSearch jps(field, limit, straight_limit);
+    constexpr int kU = JumpPointSearch::kUnlimited;
+    // Walked rays (short limits), precomputed straight rays (unlimited straight), and precomputed
+    // face rays as well (unlimited face; the default limits among them).
+    for (const JumpPointSearch::RayLimits limits :
+         {JumpPointSearch::RayLimits{1, 1, 1}, JumpPointSearch::RayLimits{8, 8, 8},
+          JumpPointSearch::RayLimits{8, 8, kU}, JumpPointSearch::RayLimits{kU, kU, kU},
+          JumpPointSearch::RayLimits{}, JumpPointSearch::RayLimits{1, kU, kU},
+          JumpPointSearch::RayLimits{kU, 3, kU}}) {
+      JumpPointSearch jps(field, limits);
       for (int i = 0; i < rays_per_map; ++i) {
         const double r = (i % 3) * 0.3;
         const Index3 from = random_voxel(rng, size);
@@ -160,24 +173,35 @@ TEST(JpsRays, BitScanRaysEqualStepByStepRays) {
         Index3 d = Index3::Zero();
         while (d == Index3::Zero())
           d = Index3(rng.integer(-1, 1), rng.integer(-1, 1), rng.integer(-1, 1));
-        // Half of the straight rays get their goal on the ray, so the goal stop is exercised.
+        // Half of the rays get their goal on the ray, so the goal stop is exercised; a quarter of
+        // the others get it in a diagonal's plane, beside the ray, where a sub-ray reaches it.
         Index3 goal = random_voxel(rng, size);
         if (i % 2 == 0) {
           const Index3 on_ray = from + d * rng.integer(1, 120);
           if (grid.contains(on_ray)) goal = on_ray;
+        } else if (i % 8 == 1 && level(d) >= 2) {
+          Index3 aside = from + d * rng.integer(1, 30);
+          int a = 0;
+          while (d[a] == 0) ++a;
+          aside[a] += d[a] * rng.integer(1, 40);
+          if (grid.contains(aside)) goal = aside;
         }
-        const NaiveRays naive{field, r, goal, limit, straight_limit};
+        const NaiveRays naive{field, r, goal, limits.body, limits.face, limits.straight};
         const std::optional<Index3> want = naive.jump(from, d);
         const std::optional<Index3> got = jps.jump_from(r, from, d, goal);
         ASSERT_EQ(got.has_value(), want.has_value())
-            << "seed " << seed << " limits " << limit << "/" << straight_limit << " from "
-            << from.transpose() << " d " << d.transpose() << " r " << r;
+            << "seed " << seed << " limits " << limits.body << "/" << limits.face << "/"
+            << limits.straight << " from " << from.transpose() << " d " << d.transpose() << " r "
+            << r;
         if (want) {
-          ASSERT_EQ(*got, *want) << "seed " << seed << " limits " << limit << "/" << straight_limit
-                                 << " from " << from.transpose() << " d " << d.transpose() << " r "
-                                 << r;
+          ASSERT_EQ(*got, *want) << "seed " << seed << " limits " << limits.body << "/"
+                                 << limits.face << "/" << limits.straight << " from "
+                                 << from.transpose() << " d " << d.transpose() << " r " << r;
           ++stopped;
           at_goal += *want == goal ? 1 : 0;
+          // Stopped on the goal's row: (usually) because a sub-ray reaches the goal.
+          beside_goal +=
+              level(d) == 2 && *want != goal && ((*want - goal).array() == 0).count() == 2;
           long_rays += (*want - from).cwiseAbs().maxCoeff() > 64 ? 1 : 0;
         }
         ++compared;
@@ -185,11 +209,12 @@ TEST(JpsRays, BitScanRaysEqualStepByStepRays) {
     }
   }
   // The comparison covered rays that stop, reach the goal and run past one 64-bit word.
-  EXPECT_GT(compared, test::sanitized() ? 1000 : 10000);
+  EXPECT_GT(compared, test::sanitized() ? 2000 : 20000);
   EXPECT_GT(stopped, compared / 4);
   EXPECT_GT(at_goal, 20);
+  EXPECT_GT(beside_goal, 20);
   std::cout << compared << " rays, " << stopped << " stopped, " << at_goal << " at the goal, "
-            << long_rays << " longer than 64 voxels\n";
+            << beside_goal << " on the goal's row, " << long_rays << " longer than 64 voxels\n";
   EXPECT_GT(long_rays, test::sanitized() ? 0 : 20) << "of " << compared;
 }
 

@@ -19,10 +19,14 @@
 // Equal-cost arrivals from different directions are all kept (a per-voxel direction mask), so
 // the result does not depend on which of several optimal paths reached a voxel first.
 //
-// Straight rays, the bulk of the work (diagonal rays probe them at every step), are word-wide scans
-// of bit rows: per radius, the traversable voxels are kept as three bitsets, one with each axis
-// fastest, so a ray along any axis reads 64 voxels of its row and of the eight neighbouring rows
-// per load and finds its end (first blocked voxel, first forced neighbour) with bit operations.
+// Rays, the bulk of the work (a diagonal probes its sub-rays at every step), are answered from
+// bitsets built once per radius: the traversable voxels in three layouts (one per axis fastest);
+// per straight direction, the voxels with a forced neighbour when entered along it; and per
+// straight direction and per face diagonal, the voxels whose ray (no goal, no limit) stops at a
+// jump point rather than at a blocked move, solved backwards from the far end of the rays 56
+// voxels at a time. A probe is then one bit test (a walk only when the goal lies in the ray's row
+// or plane), a face ray that does not stop is rejected without a step, and a straight ray that is
+// followed scans 56 voxels per pair of loads for its end. Cost: 27 bits per voxel and radius.
 #pragma once
 
 #include <array>
@@ -38,18 +42,25 @@ namespace mavnav::plan {
 
 class JumpPointSearch : public Planner {
  public:
+  // How far each kind of ray runs before it stops at an unforced jump point (optimality is
+  // unaffected). Straight and face-diagonal rays are answered from precomputed bits, so they run
+  // to their end; a body diagonal's every step probes its six sub-rays, and longer body rays trade
+  // fewer expansions for longer walks (limits measured in docs/plan.md).
+  struct RayLimits {
+    int body = 4;
+    int face = kUnlimited;
+    int straight = kUnlimited;
+  };
+  static constexpr int kUnlimited = 1 << 30;
   // `field` must outlive the planner. Throws mavnav::Error(kResourceLimit) for grids with a side
-  // of 2²⁷ voxels or more (the parent encoding's limit), kBadInput for a jump limit below 1.
-  explicit JumpPointSearch(const map::DistanceField& field, int max_jump_steps = kDefaultMaxJump,
-                           int max_straight_steps = kDefaultMaxStraight);
-  // Diagonal rays stop after max_jump_steps steps, straight rays (also the sub-rays a diagonal
-  // probes) after max_straight_steps (an unforced jump point: optimality is unaffected). A
-  // diagonal ray probes its sub-rays at every step, so long ones scan whole octants of open space
-  // per expansion, which in 3D costs more than the open-list work it saves; straight rays are bit
-  // scans of 56 voxels per load, cheap enough to run to their end. Diagonal limits 1 … 16 measured
-  // on Simple/Complex: 1–2 fastest (bench/bench_plan.cpp, MAVNAV_JPS_MAX_JUMP; docs/plan.md).
-  static constexpr int kDefaultMaxJump = 2;
-  static constexpr int kDefaultMaxStraight = 1 << 30;
+  // of 2²⁷ voxels or more (the parent encoding's limit), kBadInput for a limit below 1.
+  explicit JumpPointSearch(const map::DistanceField& field) : JumpPointSearch(field, RayLimits{}) {}
+  JumpPointSearch(const map::DistanceField& field, const RayLimits& limits);
+  // Both diagonal kinds limited to max_diagonal_steps.
+  JumpPointSearch(const map::DistanceField& field, int max_diagonal_steps,
+                  int max_straight_steps = kUnlimited)
+      : JumpPointSearch(field,
+                        RayLimits{max_diagonal_steps, max_diagonal_steps, max_straight_steps}) {}
   [[nodiscard]] std::string name() const override { return "jps"; }
   PlanResult plan(const PlanRequest& request) override;
 
@@ -64,14 +75,24 @@ class JumpPointSearch : public Planner {
 
  private:
   // A voxel's position in the padded byte array and in the three bit layouts (bit[a]: the layout
-  // with axis a fastest), advanced together along a ray.
+  // with axis a fastest; layout 0's positions are kBitBias + node), advanced together along a ray.
   struct Cursor {
     std::int64_t node;
     std::array<std::int64_t, 3> bit;
+    map::Index3 voxel;  // padded coordinates
   };
-  // The traversable voxels of one radius as bits, in three layouts (axis a fastest in bits[a]).
+  // The traversable voxels of one radius as bits, in three layouts (axis a fastest in bits[a]);
+  // per straight direction s = 2·axis + (1 if negative), in its axis's layout, forced[s]: the
+  // voxels with a forced neighbour when entered along s.
   struct BitRows {
     std::array<std::vector<std::uint64_t>, 3> bits;
+    std::array<std::vector<std::uint64_t>, 6> forced;
+    // Whether each ray from a voxel stops (no goal, no limit): for the straight direction slot
+    // s, at a forced voxel before a blocked one; for face diagonal m, at a jump point. One
+    // bitset per ray (probe index probe_[m]) in layout 0, stored interleaved: word k of the
+    // group of 64 voxels q is probes[q·probe_count_ + k]. A diagonal step probes up to six rays
+    // at one voxel, and a far jump point then misses the cache in two or three lines, not six.
+    std::vector<std::uint64_t> probes;
   };
   struct HeapEntry {
     double f;
@@ -82,18 +103,30 @@ class JumpPointSearch : public Planner {
 
   [[nodiscard]] std::uint32_t successors(std::int64_t node, std::uint32_t arrivals) const;
   [[nodiscard]] Cursor cursor_at(std::int64_t node) const;
+  // The rays: steps from `from` to where the ray stops, or −1 when it runs into a blocked move.
   [[nodiscard]] std::int64_t jump(const Cursor& from, int move) const;
   [[nodiscard]] std::int64_t jump_straight(const Cursor& from, int move) const;
+  // Whether the straight ray along `move` stops (jump_straight(from, move) >= 0), without
+  // locating where.
+  [[nodiscard]] bool straight_stops(const Cursor& from, int move) const;
   [[nodiscard]] std::int64_t jump_face(const Cursor& from, int move) const;
+  // Whether the face ray along `move` stops (jump_face(from, move) >= 0).
+  [[nodiscard]] bool face_stops(const Cursor& from, int move) const;
+  // The precomputed answer for the ray along `move` from the voxel at layout-0 position `pos`.
+  [[nodiscard]] bool probe(std::int64_t pos, int move) const {
+    return (probes_[(pos >> 6) * probe_count_ + probe_[move]] >> (pos & 63) & 1U) != 0;
+  }
   [[nodiscard]] std::int64_t jump_body(const Cursor& from, int move) const;
   [[nodiscard]] bool face_forced_here(std::int64_t node, int move) const;
   [[nodiscard]] bool move_allowed(std::int64_t from, int move) const;
   // Makes the per-query context (bytes, bit rows, goal) point at the data of `radius_m`'s
   // traversability, building its bit rows on first use.
   void bind(const Traversability& traversability, std::int64_t goal_node);
+  void build_ray_bits(BitRows& rows) const;
 
   GridSearch grid_search_;
-  int max_jump_;
+  std::int64_t body_limit_;
+  std::int64_t face_limit_;
   std::int64_t straight_limit_;
   std::int64_t padded_count_ = 0;
   std::int64_t stride_y_ = 0;
@@ -125,22 +158,44 @@ class JumpPointSearch : public Planner {
   std::array<std::array<std::int64_t, 26>, 3> bit_offset_{};
   std::array<int, 26> axis_{};
   std::array<std::array<std::int64_t, 8>, 26> ring_bits_{};
+  std::array<int, 26> slot_{};                   // straight moves: 2·axis + (1 if negative)
+  std::array<std::int64_t, 3> padded_extent_{};  // voxels per row of each layout
+  std::array<int, 26> zero_axis_{};              // face diagonals: the axis they do not move on
+  std::array<int, 26> probe_{};                  // straight and face moves: their probe bitset
+  int probe_count_ = 0;                          // 6, or 18 with the face rays
+  // The precomputed rays hold only for limits no row is too short for; shorter limits walk.
+  bool exact_straight_ = false;
+  bool exact_face_ = false;
   std::int64_t bit_words_ = 0;
   std::map<const Traversability*, std::unique_ptr<BitRows>> bit_rows_;
 
   // Per-query context for the jump functions.
   const std::uint8_t* traversable_ = nullptr;
   std::array<const std::uint64_t*, 3> bits_{};
+  std::array<const std::uint64_t*, 6> forced_{};
+  const std::uint64_t* probes_ = nullptr;
+  map::Index3 goal_voxel_ = map::Index3::Zero();  // padded coordinates
   std::int64_t goal_node_ = 0;
   std::array<std::int64_t, 3> goal_bit_{};
 
   // Search workspace, reused across queries (stamped, never cleared per query).
-  ZeroedBuffer<double> g_;
-  ZeroedBuffer<std::uint32_t> parent_;   // arrival move (5 bits) << 27 | steps along it
-  ZeroedBuffer<std::uint32_t> arrived_;  // directions already scheduled at the best g
-  ZeroedBuffer<std::uint32_t> stamp_;
+  // What a visit reads and writes, in one 16-byte record (one cache miss per far jump point);
+  // the parent, read only for the final path, apart.
+  struct NodeState {
+    double g;
+    std::uint32_t stamp;    // the query that wrote it
+    std::uint32_t arrived;  // directions already scheduled at the best g
+  };
+  ZeroedBuffer<NodeState> state_;
+  ZeroedBuffer<std::uint32_t> parent_;  // arrival move (5 bits) << 27 | steps along it
   std::uint32_t query_ = 0;
   std::vector<HeapEntry> heap_;
+  struct RayEnd {
+    std::int64_t node;
+    std::int64_t steps;
+    int move;
+  };
+  std::array<RayEnd, 26> ray_ends_{};  // one expansion's successors
   std::vector<std::int64_t> chain_;
 };
 
