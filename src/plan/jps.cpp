@@ -145,7 +145,7 @@ JumpPointSearch::JumpPointSearch(const map::DistanceField& field, const RayLimit
   const std::int64_t longest = std::max({padded[0], padded[1], padded[2]});
   exact_straight_ = straight_limit_ >= longest;
   exact_face_ = exact_straight_ && face_limit_ >= longest;
-  probe_count_ = exact_face_ ? 18 : 6;
+  probe_count_ = exact_face_ ? 30 : 6;
   const auto offset_of = [&](const map::Index3& d) {
     return d.x() * stride[0] + d.y() * stride[1] + d.z() * stride[2];
   };
@@ -234,7 +234,9 @@ JumpPointSearch::JumpPointSearch(const map::DistanceField& field, const RayLimit
       int k = 0;
       while (d[k] != 0) ++k;
       zero_axis_[m] = k;
-      probe_[m] = 6 + face_count++;
+      probe_[m] = 6 + face_count;
+      face_end_[m] = 18 + face_count;
+      ++face_count;
       const int i = (k + 1) % 3;
       const int j = (k + 2) % 3;
       for (int side = 0; side < 2; ++side) {
@@ -422,6 +424,14 @@ std::int64_t JumpPointSearch::jump_face(const Cursor& from, int move) const {
   const std::int64_t side_b = box_[move][1];
   const int ray_a = sub_rays_[move][0];
   const int ray_b = sub_rays_[move][1];
+  if (exact_face_ && !goal_in_plane) {
+    // The ray stops at a jump point before any blocked move: find the first voxel that stops it.
+    std::int64_t pos = from.bit[0];
+    for (std::int64_t steps = 1;; ++steps) {
+      pos += step;
+      if (probe_bit(pos, face_end_[move])) return steps;
+    }
+  }
   Cursor here = from;
   for (std::int64_t steps = 1;; ++steps) {
     const std::int64_t previous = here.node;
@@ -569,7 +579,7 @@ void JumpPointSearch::build_ray_bits(BitRows& rows) const {
     }
     return load_bits(free_bits, pos) & forced_steps(now, before) & kScanBits;
   };
-  std::array<std::vector<std::uint64_t>, 18> rays;  // by probe index
+  std::array<std::vector<std::uint64_t>, 30> rays;  // by probe index
   const std::uint64_t* free0 = rows.bits[0].data();
   const auto free_at = [free0](std::int64_t pos) { return load_bits(free0, pos); };
   for (int m = 0; m < 26; ++m) {
@@ -651,8 +661,15 @@ void JumpPointSearch::build_ray_bits(BitRows& rows) const {
       }
       return forced_side | load_bits(stops_a, pos) | load_bits(stops_b, pos);
     };
+    std::vector<std::uint64_t>& ends = rays[face_end_[m]];
+    ends = empty();
+    for (std::int64_t base = lo0; base < hi0; base += kChunk) {
+      const std::uint64_t end = free_at(base) & stops_at(base) & kScanBits;
+      if (end != 0) store_bits(ends, base, end);
+    }
     rays[probe_[m]] = empty();
-    solve_along(rays[probe_[m]], d, lo0, hi0, allowed, stops_at);
+    solve_along(rays[probe_[m]], d, lo0, hi0, allowed,
+                [&](std::int64_t pos) { return load_bits(ends.data(), pos); });
   }
   interleave();
 }

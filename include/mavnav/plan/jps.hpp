@@ -24,9 +24,10 @@
 // per straight direction, the voxels with a forced neighbour when entered along it; and per
 // straight direction and per face diagonal, the voxels whose ray (no goal, no limit) stops at a
 // jump point rather than at a blocked move, solved backwards from the far end of the rays 56
-// voxels at a time. A probe is then one bit test (a walk only when the goal lies in the ray's row
-// or plane), a face ray that does not stop is rejected without a step, and a straight ray that is
-// followed scans 56 voxels per pair of loads for its end. Cost: 27 bits per voxel and radius.
+// voxels at a time (and, per face diagonal, where its ray stops by its own rule). A probe is then
+// one bit test (a walk only when the goal lies in the ray's row or plane), a face ray that does not
+// stop is rejected without a step, and a straight ray that is followed scans 56 voxels per pair of
+// loads for its end. Cost: 39 bits per voxel and radius.
 #pragma once
 
 #include <array>
@@ -88,10 +89,12 @@ class JumpPointSearch : public Planner {
     std::array<std::vector<std::uint64_t>, 3> bits;
     std::array<std::vector<std::uint64_t>, 6> forced;
     // Whether each ray from a voxel stops (no goal, no limit): for the straight direction slot
-    // s, at a forced voxel before a blocked one; for face diagonal m, at a jump point. One
-    // bitset per ray (probe index probe_[m]) in layout 0, stored interleaved: word k of the
-    // group of 64 voxels q is probes[q·probe_count_ + k]. A diagonal step probes up to six rays
-    // at one voxel, and a far jump point then misses the cache in two or three lines, not six.
+    // s, at a forced voxel before a blocked one; for face diagonal m, at a jump point; and
+    // (probe index face_end_[m]) whether a face ray entering the voxel along m stops there by
+    // its own rule, which a walk known to stop then tests alone. One bitset per ray (probe index
+    // probe_[m]) in layout 0, stored interleaved: word k of the group of 64 voxels q is
+    // probes[q·probe_count_ + k]. A diagonal step probes up to six rays at one voxel, and a far
+    // jump point then misses the cache in a few lines, not six.
     std::vector<std::uint64_t> probes;
   };
   struct HeapEntry {
@@ -112,9 +115,13 @@ class JumpPointSearch : public Planner {
   [[nodiscard]] std::int64_t jump_face(const Cursor& from, int move) const;
   // Whether the face ray along `move` stops (jump_face(from, move) >= 0).
   [[nodiscard]] bool face_stops(const Cursor& from, int move) const;
-  // The precomputed answer for the ray along `move` from the voxel at layout-0 position `pos`.
+  // Bit `index` of the probe words for the voxel at layout-0 position `pos`; probe(pos, move) is
+  // the precomputed answer for the ray along `move` from there.
+  [[nodiscard]] bool probe_bit(std::int64_t pos, int index) const {
+    return (probes_[(pos >> 6) * probe_count_ + index] >> (pos & 63) & 1U) != 0;
+  }
   [[nodiscard]] bool probe(std::int64_t pos, int move) const {
-    return (probes_[(pos >> 6) * probe_count_ + probe_[move]] >> (pos & 63) & 1U) != 0;
+    return probe_bit(pos, probe_[move]);
   }
   [[nodiscard]] std::int64_t jump_body(const Cursor& from, int move) const;
   [[nodiscard]] bool face_forced_here(std::int64_t node, int move) const;
@@ -162,7 +169,8 @@ class JumpPointSearch : public Planner {
   std::array<std::int64_t, 3> padded_extent_{};  // voxels per row of each layout
   std::array<int, 26> zero_axis_{};              // face diagonals: the axis they do not move on
   std::array<int, 26> probe_{};                  // straight and face moves: their probe bitset
-  int probe_count_ = 0;                          // 6, or 18 with the face rays
+  std::array<int, 26> face_end_{};               // face moves: their stop-here probe bitset
+  int probe_count_ = 0;                          // 6, or 30 with the face rays
   // The precomputed rays hold only for limits no row is too short for; shorter limits walk.
   bool exact_straight_ = false;
   bool exact_face_ = false;
