@@ -57,6 +57,8 @@
 #include <cstring>
 #include <limits>
 
+#include <tbb/parallel_for.h>
+
 #include "mavnav/core/error.hpp"
 
 namespace mavnav::plan {
@@ -582,8 +584,16 @@ void JumpPointSearch::build_ray_bits(BitRows& rows) const {
   std::array<std::vector<std::uint64_t>, 30> rays;  // by probe index
   const std::uint64_t* free0 = rows.bits[0].data();
   const auto free_at = [free0](std::int64_t pos) { return load_bits(free0, pos); };
+  std::vector<int> straight_moves;
+  std::vector<int> face_moves;
   for (int m = 0; m < 26; ++m) {
-    if (level_[m] != 1) continue;
+    if (level_[m] == 1) straight_moves.push_back(m);
+    if (level_[m] == 2) face_moves.push_back(m);
+  }
+  // Every direction's bitsets are written by one task (the face rays after the straight ones they
+  // read), so the result does not depend on the threads.
+  tbb::parallel_for(std::size_t{0}, straight_moves.size(), [&](std::size_t task) {
+    const int m = straight_moves[task];
     const int a = axis_[m];
     const int s = slot_[m];
     const std::int64_t sigma = dir_[m][a];
@@ -605,7 +615,7 @@ void JumpPointSearch::build_ray_bits(BitRows& rows) const {
       solve_along(
           stops, d, lo0, hi0, [&](std::int64_t pos) { return free_at(pos) & free_at(pos + d); },
           [&](std::int64_t pos) { return forced_at(free0, pos, ring_[m], -d); });
-      continue;
+      return;
     }
     // Along x the ray is the row itself: with T(w) = forced(w) or (free(w) and T(w + sigma)),
     // stops(v) = T(v + sigma), one occluded fill per word, carried from word to word.
@@ -623,16 +633,19 @@ void JumpPointSearch::build_ray_bits(BitRows& rows) const {
       }
       previous = t;
     }
-  }
+  });
   const auto interleave = [&] {
     const auto count = static_cast<std::size_t>(probe_count_);
-    rows.probes.assign(static_cast<std::size_t>(words) * count, 0);
-    for (std::size_t k = 0; k < count; ++k) {
-      for (std::size_t q = 0; q < static_cast<std::size_t>(words); ++q) {
-        rows.probes[q * count + k] = rays[k][q];
-      }
-      std::vector<std::uint64_t>().swap(rays[k]);
-    }
+    rows.probes.resize(static_cast<std::size_t>(words) * count);
+    constexpr std::size_t kGroups = 4096;
+    tbb::parallel_for(
+        std::size_t{0}, static_cast<std::size_t>(words), kGroups, [&](std::size_t q0) {
+          const std::size_t q1 = std::min(q0 + kGroups, static_cast<std::size_t>(words));
+          for (std::size_t q = q0; q < q1; ++q) {
+            for (std::size_t k = 0; k < count; ++k) rows.probes[q * count + k] = rays[k][q];
+          }
+        });
+    for (std::size_t k = 0; k < count; ++k) std::vector<std::uint64_t>().swap(rays[k]);
   };
   if (!exact_face_) {
     interleave();
@@ -641,8 +654,8 @@ void JumpPointSearch::build_ray_bits(BitRows& rows) const {
   // Face rays, in layout 0: face_stops(v) = move allowed from v and, at w = v + d, a forced side
   // move, a stopping straight sub-ray, or face_stops(w).
   const auto [lo0, hi0] = interior(0);
-  for (int m = 0; m < 26; ++m) {
-    if (level_[m] != 2) continue;
+  tbb::parallel_for(std::size_t{0}, face_moves.size(), [&](std::size_t task) {
+    const int m = face_moves[task];
     const std::int64_t d = offset_[m];
     const std::uint64_t* stops_a = rays[probe_[sub_rays_[m][0]]].data();
     const std::uint64_t* stops_b = rays[probe_[sub_rays_[m][1]]].data();
@@ -670,7 +683,7 @@ void JumpPointSearch::build_ray_bits(BitRows& rows) const {
     rays[probe_[m]] = empty();
     solve_along(rays[probe_[m]], d, lo0, hi0, allowed,
                 [&](std::int64_t pos) { return load_bits(ends.data(), pos); });
-  }
+  });
   interleave();
 }
 
