@@ -100,13 +100,14 @@ inline std::uint64_t forced_steps(const std::array<std::uint64_t, 8>& now,
   return forced;
 }
 
-bool heap_after(double fa, double ga, std::int64_t na, std::uint32_t da, double fb, double gb,
-                std::int64_t nb, std::uint32_t db) {
+// The entry's voxel and arrival directions in one word (directions use bits 0..26).
+constexpr int kDirectionBits = 27;
+
+bool heap_after(double fa, double ga, std::uint64_t ka, double fb, double gb, std::uint64_t kb) {
   // Min-heap on f; among equal f the deeper node first, then the lower index, then directions.
   if (fa != fb) return fa > fb;
   if (ga != gb) return ga < gb;
-  if (na != nb) return na > nb;
-  return da > db;
+  return ka > kb;
 }
 
 }  // namespace
@@ -126,6 +127,10 @@ JumpPointSearch::JumpPointSearch(const map::DistanceField& field, const RayLimit
   if (n.maxCoeff() + 2 >= (1 << kStepBits)) {
     throw Error(ErrorKind::kResourceLimit,
                 "jps: grid side of " + std::to_string(n.maxCoeff()) + " voxels is too large");
+  }
+  const double voxels = double(n.x() + 2) * double(n.y() + 2) * double(n.z() + 2);
+  if (voxels >= std::ldexp(1.0, 64 - kDirectionBits)) {
+    throw Error(ErrorKind::kResourceLimit, "jps: a grid of 2^37 voxels or more is too large");
   }
   const std::int64_t origin = grid_search_.padded_index(map::Index3(0, 0, 0));
   stride_y_ = grid_search_.padded_index(map::Index3(0, 1, 0)) - origin;
@@ -769,10 +774,11 @@ PlanResult JumpPointSearch::plan(const PlanRequest& request) {
                            goal_voxel_.z() - voxel.z());
   };
   const auto after = [](const HeapEntry& a, const HeapEntry& b) {
-    return heap_after(a.f, a.g, a.node, a.directions, b.f, b.g, b.node, b.directions);
+    return heap_after(a.f, a.g, a.key, b.f, b.g, b.key);
   };
   const auto push = [&](double g, double h_next, std::int64_t node, std::uint32_t directions) {
-    heap_.push_back({g + h_next, g, node, directions});
+    heap_.push_back(
+        {g + h_next, g, static_cast<std::uint64_t>(node) << kDirectionBits | directions});
     std::push_heap(heap_.begin(), heap_.end(), after);
   };
 
@@ -782,8 +788,14 @@ PlanResult JumpPointSearch::plan(const PlanRequest& request) {
   bool found = false;
   while (!heap_.empty()) {
     std::pop_heap(heap_.begin(), heap_.end(), after);
-    const HeapEntry top = heap_.back();
+    const HeapEntry entry = heap_.back();
     heap_.pop_back();
+    const struct {
+      double g;
+      std::int64_t node;
+      std::uint32_t directions;
+    } top{entry.g, static_cast<std::int64_t>(entry.key >> kDirectionBits),
+          static_cast<std::uint32_t>(entry.key) & ((1U << kDirectionBits) - 1)};
     if (top.g > state_[top.node].g + kTieVoxels) continue;  // superseded by a cheaper arrival
     if (top.node == goal_node_) {
       found = true;

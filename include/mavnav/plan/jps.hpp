@@ -54,7 +54,8 @@ class JumpPointSearch : public Planner {
   };
   static constexpr int kUnlimited = 1 << 30;
   // `field` must outlive the planner. Throws mavnav::Error(kResourceLimit) for grids with a side
-  // of 2²⁷ voxels or more (the parent encoding's limit), kBadInput for a limit below 1.
+  // of 2²⁷ voxels or more (the parent encoding's limit) or 2³⁷ voxels in all (the open list's),
+  // kBadInput for a limit below 1.
   explicit JumpPointSearch(const map::DistanceField& field) : JumpPointSearch(field, RayLimits{}) {}
   JumpPointSearch(const map::DistanceField& field, const RayLimits& limits);
   // Both diagonal kinds limited to max_diagonal_steps.
@@ -100,8 +101,7 @@ class JumpPointSearch : public Planner {
   struct HeapEntry {
     double f;
     double g;
-    std::int64_t node;
-    std::uint32_t directions;  // arrival directions (bits 0..25; bit 26 = start) to expand
+    std::uint64_t key;  // voxel << 27 | arrival directions to expand (bits 0..25; 26 = start)
   };
 
   [[nodiscard]] std::uint32_t successors(std::int64_t node, std::uint32_t arrivals) const;
