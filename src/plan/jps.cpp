@@ -776,20 +776,38 @@ PlanResult JumpPointSearch::plan(const PlanRequest& request) {
   const auto after = [](const HeapEntry& a, const HeapEntry& b) {
     return heap_after(a.f, a.g, a.key, b.f, b.g, b.key);
   };
+  // Entries that come before the heap's top when pushed (typically a jump towards the goal, whose f
+  // does not grow) wait in a short sorted lane instead of going through the heap and straight back
+  // out; each pop takes the earlier of the lane's and the heap's first, so the order is exact.
   const auto push = [&](double g, double h_next, std::int64_t node, std::uint32_t directions) {
-    heap_.push_back(
-        {g + h_next, g, static_cast<std::uint64_t>(node) << kDirectionBits | directions});
+    const HeapEntry entry{g + h_next, g,
+                          static_cast<std::uint64_t>(node) << kDirectionBits | directions};
+    if (lane_.size() < kLaneSize && (heap_.empty() || after(heap_.front(), entry))) {
+      // The lane is kept with its first entry last.
+      auto at = lane_.end();
+      while (at != lane_.begin() && after(entry, *(at - 1))) --at;
+      lane_.insert(at, entry);
+      return;
+    }
+    heap_.push_back(entry);
     std::push_heap(heap_.begin(), heap_.end(), after);
   };
 
   heap_.clear();
+  lane_.clear();
   state_[start_node] = {0.0, seen, kStartBit};
   push(0.0, h(cursor_at(start_node).voxel), start_node, kStartBit);
   bool found = false;
-  while (!heap_.empty()) {
-    std::pop_heap(heap_.begin(), heap_.end(), after);
-    const HeapEntry entry = heap_.back();
-    heap_.pop_back();
+  while (!heap_.empty() || !lane_.empty()) {
+    HeapEntry entry{};
+    if (!lane_.empty() && (heap_.empty() || after(heap_.front(), lane_.back()))) {
+      entry = lane_.back();
+      lane_.pop_back();
+    } else {
+      std::pop_heap(heap_.begin(), heap_.end(), after);
+      entry = heap_.back();
+      heap_.pop_back();
+    }
     const struct {
       double g;
       std::int64_t node;

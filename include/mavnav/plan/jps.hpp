@@ -198,6 +198,8 @@ class JumpPointSearch : public Planner {
   ZeroedBuffer<std::uint32_t> parent_;  // arrival move (5 bits) << 27 | steps along it
   std::uint32_t query_ = 0;
   std::vector<HeapEntry> heap_;
+  static constexpr std::size_t kLaneSize = 8;
+  std::vector<HeapEntry> lane_;  // entries ahead of the heap's top, first one last
   struct RayEnd {
     std::int64_t node;
     std::int64_t steps;
