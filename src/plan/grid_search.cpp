@@ -33,6 +33,8 @@ GridSearch::GridSearch(const map::DistanceField& field) : field_(field) {
   stride_y_ = padded_size_.x();
   stride_z_ = std::int64_t{padded_size_.x()} * padded_size_.y();
   moves_ = GridMoves(stride_y_, stride_z_);
+  inverse_y_ = ~std::uint64_t{0} / static_cast<std::uint64_t>(stride_y_) + 1;
+  inverse_z_ = ~std::uint64_t{0} / static_cast<std::uint64_t>(stride_z_) + 1;
   // The open list stores 32-bit voxel indices; a grid that large (64 GB of search state) could
   // not be searched anyway.
   if (stride_z_ * padded_size_.z() >= (std::int64_t{1} << 32)) {
@@ -47,14 +49,19 @@ std::int64_t GridSearch::padded_index(const map::Index3& v) const {
 }
 
 map::Index3 GridSearch::unpadded(std::int64_t padded) const {
-  // 32-bit division (the constructor bounds the grid): several times cheaper than 64-bit.
-  const auto p = static_cast<std::uint32_t>(padded);
-  const auto sy = static_cast<std::uint32_t>(stride_y_);
-  const auto sz = static_cast<std::uint32_t>(stride_z_);
-  const std::uint32_t z = p / sz;
-  const std::uint32_t rest = p - z * sz;
-  const std::uint32_t y = rest / sy;
-  return {static_cast<int>(rest - y * sy) - 1, static_cast<int>(y) - 1, static_cast<int>(z) - 1};
+  // Division by multiplication with ceil(2⁶⁴ / d): for n, d < 2³² (the constructor bounds the
+  // grid), floor(n · inverse / 2⁶⁴) = floor(n / d) exactly, since the rounding error of the
+  // inverse, times n, stays below 2⁶⁴.
+  const auto divide = [](std::uint64_t n, std::uint64_t inverse) {
+    __extension__ using Wide = unsigned __int128;
+    return static_cast<std::uint64_t>((static_cast<Wide>(n) * inverse) >> 64);
+  };
+  const auto p = static_cast<std::uint64_t>(padded);
+  const std::uint64_t z = divide(p, inverse_z_);
+  const std::uint64_t rest = p - z * static_cast<std::uint64_t>(stride_z_);
+  const std::uint64_t y = divide(rest, inverse_y_);
+  return {static_cast<int>(rest - y * static_cast<std::uint64_t>(stride_y_)) - 1,
+          static_cast<int>(y) - 1, static_cast<int>(z) - 1};
 }
 
 const Traversability& GridSearch::traversability(double radius_m) {

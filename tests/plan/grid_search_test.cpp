@@ -121,6 +121,28 @@ TEST(GridSearch, SameQuerySameAnswerAcrossReuse) {
 // and the tags restart at 2 — otherwise the first query's marks would read as seen or closed by
 // the new tag 2. Records are never cleared (valid only where the tag says seen); a new size gives
 // zeroed buffers and restarts.
+// unpadded() divides by multiplying with precomputed inverses; plain division is the reference,
+// for every padded index of small odd grids and for the last ones of a grid of 8 M voxels.
+TEST(GridSearch, UnpaddedInvertsThePaddedIndex) {
+  for (const Index3& size : {Index3(1, 1, 1), Index3(3, 5, 7), Index3(64, 1, 130),
+                             Index3(255, 3, 2), Index3(1, 300, 9), Index3(2000, 1000, 2)}) {
+    const map::VoxelGrid grid(size, 1.0, Eigen::Vector3d::Zero(), map::VoxelState::kFree);
+    const map::DistanceField field(grid, map::UnknownPolicy::kOccupied);
+    const GridSearch search(field);
+    const std::int64_t sy = size.x() + 2;
+    const std::int64_t sz = sy * (size.y() + 2);
+    const std::int64_t count = sz * (size.z() + 2);
+    const std::int64_t from = count > 100000 ? count - 100000 : 0;
+    for (std::int64_t p = from; p < count; ++p) {
+      const Index3 want(static_cast<int>(p % sy) - 1, static_cast<int>(p % sz / sy) - 1,
+                        static_cast<int>(p / sz) - 1);
+      ASSERT_EQ(search.unpadded(p), want) << "index " << p << " of " << size.transpose();
+    }
+    const Index3 last = size - Index3::Ones();
+    EXPECT_EQ(search.unpadded(search.padded_index(last)), last);
+  }
+}
+
 TEST(GridSearch, QueryTagsWrapByClearingTheStateOnce) {
   ZeroedBuffer<std::uint32_t> state;
   ZeroedBuffer<std::uint64_t> records;

@@ -511,6 +511,8 @@ class GridSearch : public Planner {
   map::Index3 padded_size_;
   std::int64_t stride_y_;
   std::int64_t stride_z_;
+  std::uint64_t inverse_y_ = 0;  // ceil(2⁶⁴ / stride), for unpadded()
+  std::uint64_t inverse_z_ = 0;
   std::map<double, std::unique_ptr<Traversability>> by_radius_;
   // Search workspace, reused across queries.
   ZeroedBuffer<std::uint32_t> state_;  // tag << kParentBits | parent move
