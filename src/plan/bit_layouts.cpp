@@ -46,17 +46,34 @@ inline std::uint64_t bit_layouts_pack64(const std::uint8_t* b) {
 #endif
 }
 
+// One round of the 64×64 transpose: swaps the j×j blocks above and below the diagonal of every
+// 2j×2j diagonal block (element (k, c + j) with (k + j, c), k and c having bit j clear). With j a
+// constant the inner loop runs over j consecutive rows, which the compiler unrolls and vectorises.
+template <int J>
+inline void bit_layouts_transpose_round(std::uint64_t* a) {
+  constexpr std::uint64_t kMask = [] {
+    std::uint64_t m = 0;
+    for (int c = 0; c < 64; ++c) m |= std::uint64_t{(c & J) == 0} << c;
+    return m;
+  }();
+  for (int k0 = 0; k0 < 64; k0 += 2 * J) {
+    for (int k = k0; k < k0 + J; ++k) {
+      const std::uint64_t t = ((a[k] >> J) ^ a[k + J]) & kMask;
+      a[k] ^= t << J;
+      a[k + J] ^= t;
+    }
+  }
+}
+
 // In-place transpose of a 64×64 bit matrix, row r = a[r], column c = bit c: afterwards bit r of
 // a[c] is the former bit c of a[r]. Six rounds of block swaps (32×32, 16×16, ..., 1×1).
 inline void bit_layouts_transpose64(std::uint64_t* a) {
-  std::uint64_t m = 0x00000000FFFFFFFFull;
-  for (int j = 32; j != 0; j >>= 1, m ^= m << j) {
-    for (int k = 0; k < 64; k = (k + j + 1) & ~j) {
-      const std::uint64_t t = ((a[k] >> j) ^ a[k + j]) & m;
-      a[k] ^= t << j;
-      a[k + j] ^= t;
-    }
-  }
+  bit_layouts_transpose_round<32>(a);
+  bit_layouts_transpose_round<16>(a);
+  bit_layouts_transpose_round<8>(a);
+  bit_layouts_transpose_round<4>(a);
+  bit_layouts_transpose_round<2>(a);
+  bit_layouts_transpose_round<1>(a);
 }
 
 // One transposed layout from layout 0. The grid is seen as `outer` slabs of `rows` × `cols`
