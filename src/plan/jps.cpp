@@ -59,6 +59,7 @@
 
 #include <tbb/parallel_for.h>
 
+#include "bit_layouts.hpp"
 #include "mavnav/core/error.hpp"
 
 namespace mavnav::plan {
@@ -496,30 +497,7 @@ void JumpPointSearch::bind(const Traversability& traversability, std::int64_t go
   if (!slot) {
     slot = std::make_unique<BitRows>();
     const map::Index3 n = grid_search_.field().grid().size();
-    const std::int64_t px = n.x() + 2;
-    const std::int64_t py = n.y() + 2;
-    const std::int64_t pz = n.z() + 2;
-    for (int a = 0; a < 3; ++a) {
-      std::vector<std::uint64_t>& words = slot->bits[a];
-      words.assign(static_cast<std::size_t>(bit_words_), 0);
-      const auto& st = bit_stride_[a];
-      // Blocks of 64 x: the bytes are read once, in order, and the bits written to at most 64
-      // sequential streams (one per x), which keeps the transposed layouts cache-friendly.
-      for (std::int64_t x0 = 0; x0 < px; x0 += 64) {
-        const std::int64_t x1 = std::min(px, x0 + 64);
-        for (std::int64_t z = 0; z < pz; ++z) {
-          for (std::int64_t y = 0; y < py; ++y) {
-            const std::uint8_t* row = traversable_ + y * stride_y_ + z * stride_z_;
-            const std::int64_t yz = kBitBias + y * st[1] + z * st[2];
-            for (std::int64_t x = x0; x < x1; ++x) {
-              if (row[x] == 0) continue;
-              const std::int64_t pos = yz + x * st[0];
-              words[static_cast<std::size_t>(pos >> 6)] |= std::uint64_t{1} << (pos & 63);
-            }
-          }
-        }
-      }
-    }
+    detail::pack_bit_layouts(traversable_, n.x() + 2, n.y() + 2, n.z() + 2, kBitBias, slot->bits);
     if (exact_straight_) build_ray_bits(*slot);
   }
   for (int a = 0; a < 3; ++a) bits_[a] = slot->bits[a].data();
