@@ -785,6 +785,10 @@ PlanResult JumpPointSearch::plan(const PlanRequest& request) {
       std::pop_heap(heap_.begin(), heap_.end(), after);
       entry = heap_.back();
       heap_.pop_back();
+      if (!heap_.empty()) {
+        // Likely the next voxel expanded: its record loads while this one is expanded.
+        __builtin_prefetch(&state_[static_cast<std::int64_t>(heap_.front().key >> kDirectionBits)]);
+      }
     }
     const struct {
       double g;
