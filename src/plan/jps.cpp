@@ -56,6 +56,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <new>
 
 #include <tbb/parallel_for.h>
 
@@ -493,13 +494,23 @@ JumpPointSearch::Cursor JumpPointSearch::cursor_at(std::int64_t node) const {
 
 void JumpPointSearch::bind(const Traversability& traversability, std::int64_t goal_node) {
   traversable_ = traversability.traversable.data();
-  std::unique_ptr<BitRows>& slot = bit_rows_[&traversability];
-  if (!slot) {
-    slot = std::make_unique<BitRows>();
-    const map::Index3 n = grid_search_.field().grid().size();
-    detail::pack_bit_layouts(traversable_, n.x() + 2, n.y() + 2, n.z() + 2, kBitBias, slot->bits);
-    if (exact_straight_) build_ray_bits(*slot);
+  auto found = bit_rows_.find(&traversability);
+  if (found == bit_rows_.end()) {
+    // Built completely before it is kept, so a failed build leaves nothing half-made behind.
+    auto rows = std::make_unique<BitRows>();
+    try {
+      const map::Index3 n = grid_search_.field().grid().size();
+      detail::pack_bit_layouts(traversable_, n.x() + 2, n.y() + 2, n.z() + 2, kBitBias, rows->bits);
+      if (exact_straight_) build_ray_bits(*rows);
+    } catch (const std::bad_alloc&) {
+      const std::int64_t bitsets = 3 + (exact_straight_ ? 6 + probe_count_ : 0);
+      throw Error(ErrorKind::kResourceLimit, "jps: cannot allocate " +
+                                                 std::to_string(bit_words_ * 8 * bitsets >> 20) +
+                                                 " MB of ray bitsets for this grid");
+    }
+    found = bit_rows_.emplace(&traversability, std::move(rows)).first;
   }
+  const std::unique_ptr<BitRows>& slot = found->second;
   for (int a = 0; a < 3; ++a) bits_[a] = slot->bits[a].data();
   for (int s = 0; s < 6 && exact_straight_; ++s) {
     forced_[s] = slot->forced[s].data();
