@@ -647,7 +647,9 @@ void JumpPointSearch::build_ray_bits(BitRows& rows) const {
   }
   // Face rays, in layout 0: face_stops(v) = move allowed from v and, at w = v + d, a forced side
   // move, a stopping straight sub-ray, or face_stops(w).
-  const auto [lo0, hi0] = interior(0);
+  // Plain variables, not a structured binding: the lambda below captures them.
+  const std::int64_t lo0 = interior(0).first;
+  const std::int64_t hi0 = interior(0).second;
   tbb::parallel_for(std::size_t{0}, face_moves.size(), [&](std::size_t task) {
     const int m = face_moves[task];
     const std::int64_t d = offset_[m];
