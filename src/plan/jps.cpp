@@ -152,6 +152,8 @@ JumpPointSearch::JumpPointSearch(const map::DistanceField& field, const RayLimit
   // start near the end.
   bit_words_ = (kBitBias + padded_count_ + 63) / 64 + 2;
   const std::int64_t longest = std::max({padded[0], padded[1], padded[2]});
+  longest_row_ = longest;
+  lane_.reserve(kLaneSize);
   exact_straight_ = straight_limit_ >= longest;
   exact_face_ = exact_straight_ && face_limit_ >= longest;
   probe_count_ = exact_face_ ? 30 : 6;
@@ -434,9 +436,11 @@ std::int64_t JumpPointSearch::jump_face(const Cursor& from, int move) const {
   const int ray_a = sub_rays_[move][0];
   const int ray_b = sub_rays_[move][1];
   if (exact_face_ && !goal_in_plane) {
-    // The ray stops at a jump point before any blocked move: find the first voxel that stops it.
+    // The ray stops at a jump point before any blocked move: find the first voxel that stops it
+    // (within a row's length; past it the bitsets would be inconsistent, and the checked walk
+    // below answers instead of looping).
     std::int64_t pos = from.bit[0];
-    for (std::int64_t steps = 1;; ++steps) {
+    for (std::int64_t steps = 1; steps <= longest_row_; ++steps) {
       pos += step;
       if (probe_bit(pos, face_end_[move])) return steps;
     }

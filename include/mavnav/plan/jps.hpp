@@ -174,6 +174,7 @@ class JumpPointSearch : public Planner {
   // The precomputed rays hold only for limits no row is too short for; shorter limits walk.
   bool exact_straight_ = false;
   bool exact_face_ = false;
+  std::int64_t longest_row_ = 0;  // padded voxels along the longest axis
   std::int64_t bit_words_ = 0;
   std::map<const Traversability*, std::unique_ptr<BitRows>> bit_rows_;
 
