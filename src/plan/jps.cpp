@@ -107,8 +107,14 @@ constexpr int kDirectionBits = 27;
 
 bool heap_after(double fa, double ga, std::uint64_t ka, double fb, double gb, std::uint64_t kb) {
   // Min-heap on f; among equal f the deeper node first, then the lower index, then directions.
-  if (fa != fb) return fa > fb;
-  if (ga != gb) return ga < gb;
+  // f and g are finite and ≥ 0, so their bit patterns order as unsigned integers: integer
+  // compares, without the unordered-result branches of floating-point ones.
+  const auto fa_bits = std::bit_cast<std::uint64_t>(fa);
+  const auto fb_bits = std::bit_cast<std::uint64_t>(fb);
+  if (fa_bits != fb_bits) return fa_bits > fb_bits;
+  const auto ga_bits = std::bit_cast<std::uint64_t>(ga);
+  const auto gb_bits = std::bit_cast<std::uint64_t>(gb);
+  if (ga_bits != gb_bits) return ga_bits < gb_bits;
   return ka > kb;
 }
 
