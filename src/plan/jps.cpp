@@ -391,23 +391,19 @@ std::int64_t JumpPointSearch::jump_straight(const Cursor& from, int move) const 
   const bool positive = dir_[move][a] > 0;
   const std::int64_t pos = from.bit[a];
   const std::int64_t to_goal = positive ? goal_bit_[a] - pos : pos - goal_bit_[a];
-  std::int64_t steps = -1;
+  const std::uint64_t* forced = nullptr;  // the ring rule then, voxel by voxel
   if (exact_straight_) {
     // A goal further away than a row is not on this row; without it, the ray stops only if its
     // precomputed bit says so.
     const bool goal_ahead = to_goal >= 1 && to_goal < padded_extent_[a];
-    const int s = slot_[move];
     if (!goal_ahead && !probe(from.bit[0], move)) return -1;
-    const std::int64_t stop_step = goal_ahead ? to_goal : std::numeric_limits<std::int64_t>::max();
-    steps = positive ? scan_ray<true>(bits_[a], forced_[s], pos, ring_bits_[move], stop_step)
-                     : scan_ray<false>(bits_[a], forced_[s], pos, ring_bits_[move], stop_step);
-  } else {
-    std::int64_t stop_step = straight_limit_;
-    if (to_goal >= 1 && to_goal < stop_step) stop_step = to_goal;
-    steps = positive ? scan_ray<true>(bits_[a], nullptr, pos, ring_bits_[move], stop_step)
-                     : scan_ray<false>(bits_[a], nullptr, pos, ring_bits_[move], stop_step);
+    forced = forced_[slot_[move]];
   }
-  return steps;
+  // Exact rays have a limit no row reaches, so only the goal or the row's end stops them early.
+  std::int64_t stop_step = straight_limit_;
+  if (to_goal >= 1 && to_goal < stop_step) stop_step = to_goal;
+  return positive ? scan_ray<true>(bits_[a], forced, pos, ring_bits_[move], stop_step)
+                  : scan_ray<false>(bits_[a], forced, pos, ring_bits_[move], stop_step);
 }
 
 bool JumpPointSearch::straight_stops(const Cursor& from, int move) const {
@@ -422,8 +418,8 @@ bool JumpPointSearch::straight_stops(const Cursor& from, int move) const {
   return jump_straight(from, move) >= 0;
 }
 
-// Whether the goal can end a face ray from `from` other than by the ray's own rule: only when it
-// lies in the ray's plane (the goal itself, or on a sub-ray from a voxel of the ray).
+// From the probe bits, unless the goal lies in the ray's plane: only there can it end a face ray
+// (as the ray's voxel, or on a sub-ray from one).
 bool JumpPointSearch::face_stops(const Cursor& from, int move) const {
   const int k = zero_axis_[move];
   if (exact_face_ && from.voxel[k] != goal_voxel_[k]) {
