@@ -386,58 +386,60 @@ inline std::uint64_t fill_up(std::uint64_t seed, std::uint64_t through) {
 
 }  // namespace
 
+// Steps from `from` along straight `move` to the goal when the goal can be on that row, else 0.
+// By position difference in the ray's layout: a goal more than a row away is on another row, and
+// one less than a row away but on the next row lies past the blocked padding, so the ray's scan
+// stops before reaching it either way.
+std::int64_t JumpPointSearch::goal_steps_on_row(const Cursor& from, int move) const {
+  const int a = axis_[move];
+  const std::int64_t to_goal =
+      dir_[move][a] > 0 ? goal_bit_[a] - from.bit[a] : from.bit[a] - goal_bit_[a];
+  return to_goal >= 1 && to_goal < padded_extent_[a] ? to_goal : 0;
+}
+
+// Face rays: only a goal in the ray's plane can end one other than by the ray's own rule (as the
+// ray's voxel, or on a sub-ray from one).
+bool JumpPointSearch::goal_in_plane(const Cursor& from, int move) const {
+  const int k = zero_axis_[move];
+  return from.voxel[k] == goal_voxel_[k];
+}
+
 std::int64_t JumpPointSearch::jump_straight(const Cursor& from, int move) const {
   const int a = axis_[move];
-  const bool positive = dir_[move][a] > 0;
-  const std::int64_t pos = from.bit[a];
-  const std::int64_t to_goal = positive ? goal_bit_[a] - pos : pos - goal_bit_[a];
+  const std::int64_t to_goal = goal_steps_on_row(from, move);
   const std::uint64_t* forced = nullptr;  // the ring rule then, voxel by voxel
   if (exact_straight_) {
-    // A goal further away than a row is not on this row; without it, the ray stops only if its
-    // precomputed bit says so.
-    const bool goal_ahead = to_goal >= 1 && to_goal < padded_extent_[a];
-    if (!goal_ahead && !probe(from.bit[0], move)) return -1;
+    // Without the goal on its row, the ray stops only if its precomputed bit says so.
+    if (to_goal == 0 && !probe(from.bit[0], move)) return -1;
     forced = forced_[slot_[move]];
   }
   // Exact rays have a limit no row reaches, so only the goal or the row's end stops them early.
-  std::int64_t stop_step = straight_limit_;
-  if (to_goal >= 1 && to_goal < stop_step) stop_step = to_goal;
-  return positive ? scan_ray<true>(bits_[a], forced, pos, ring_bits_[move], stop_step)
-                  : scan_ray<false>(bits_[a], forced, pos, ring_bits_[move], stop_step);
+  const std::int64_t stop_step =
+      to_goal >= 1 && to_goal < straight_limit_ ? to_goal : straight_limit_;
+  const std::int64_t pos = from.bit[a];
+  return dir_[move][a] > 0 ? scan_ray<true>(bits_[a], forced, pos, ring_bits_[move], stop_step)
+                           : scan_ray<false>(bits_[a], forced, pos, ring_bits_[move], stop_step);
 }
 
 bool JumpPointSearch::straight_stops(const Cursor& from, int move) const {
-  if (exact_straight_) {
-    const int a = axis_[move];
-    const std::int64_t pos = from.bit[a];
-    const std::int64_t to_goal = dir_[move][a] > 0 ? goal_bit_[a] - pos : pos - goal_bit_[a];
-    if (to_goal < 1 || to_goal >= padded_extent_[a]) {
-      return probe(from.bit[0], move);
-    }
-  }
+  if (exact_straight_ && goal_steps_on_row(from, move) == 0) return probe(from.bit[0], move);
   return jump_straight(from, move) >= 0;
 }
 
-// From the probe bits, unless the goal lies in the ray's plane: only there can it end a face ray
-// (as the ray's voxel, or on a sub-ray from one).
 bool JumpPointSearch::face_stops(const Cursor& from, int move) const {
-  const int k = zero_axis_[move];
-  if (exact_face_ && from.voxel[k] != goal_voxel_[k]) {
-    return probe(from.bit[0], move);
-  }
+  if (exact_face_ && !goal_in_plane(from, move)) return probe(from.bit[0], move);
   return jump_face(from, move) >= 0;
 }
 
 std::int64_t JumpPointSearch::jump_face(const Cursor& from, int move) const {
-  const int k = zero_axis_[move];
-  const bool goal_in_plane = from.voxel[k] == goal_voxel_[k];
-  if (exact_face_ && !goal_in_plane && !probe(from.bit[0], move)) return -1;
+  const bool answered = exact_face_ && !goal_in_plane(from, move);
+  if (answered && !probe(from.bit[0], move)) return -1;
   const std::int64_t step = offset_[move];
   const std::int64_t side_a = box_[move][0];
   const std::int64_t side_b = box_[move][1];
   const int ray_a = sub_rays_[move][0];
   const int ray_b = sub_rays_[move][1];
-  if (exact_face_ && !goal_in_plane) {
+  if (answered) {
     // The ray stops at a jump point before any blocked move: find the first voxel that stops it
     // (within a row's length; past it the bitsets would be inconsistent, and the checked walk
     // below answers instead of looping).

@@ -112,6 +112,8 @@ class JumpPointSearch : public Planner {
   // Whether the straight ray along `move` stops (jump_straight(from, move) >= 0), without
   // locating where.
   [[nodiscard]] bool straight_stops(const Cursor& from, int move) const;
+  [[nodiscard]] std::int64_t goal_steps_on_row(const Cursor& from, int move) const;
+  [[nodiscard]] bool goal_in_plane(const Cursor& from, int move) const;
   [[nodiscard]] std::int64_t jump_face(const Cursor& from, int move) const;
   // Whether the face ray along `move` stops (jump_face(from, move) >= 0).
   [[nodiscard]] bool face_stops(const Cursor& from, int move) const;
