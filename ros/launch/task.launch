@@ -15,6 +15,8 @@
   <arg name="vmax" default="10"/>
   <arg name="amax" default="8"/>
   <arg name="planner" default="astar"/>
+  <!-- fly: the legs `mavnav fly` flies (pipeline::MavnavPipeline); plan: `mavnav plan`'s chain -->
+  <arg name="profile" default="fly"/>
   <arg name="timeout" default="600"/>
 
   <param name="/use_sim_time" value="true"/>
@@ -35,6 +37,7 @@
     <param name="radius" value="$(arg radius)"/>
     <param name="vmax" value="$(arg vmax)"/>
     <param name="amax" value="$(arg amax)"/>
+    <param name="profile" value="$(arg profile)"/>
   </node>
 
   <node name="mavnav_task" pkg="mavnav_ros" type="mavnav_task_node"

@@ -94,8 +94,8 @@ class PlannerNode {
   void on_goal(const geometry_msgs::PoseStamped::ConstPtr& msg) {
     std::string problem = check_pose(*msg, frame_, "goal");
     if (problem.empty() && !pose_) problem = "no odometry yet: the start pose is unknown";
-    const QueryOutcome outcome = core_.plan(
-        "goal", problem, pose_.value_or(Eigen::Vector3d::Zero()), to_eigen(msg->pose.position));
+    const QueryOutcome outcome = core_.plan_goal(problem, pose_.value_or(Eigen::Vector3d::Zero()),
+                                                 to_eigen(msg->pose.position));
     if (!outcome.ok) {
       ROS_WARN("mavnav planner: goal: %s", outcome.reason.c_str());
       publish_status(outcome.status);
@@ -147,6 +147,7 @@ PlannerSettings read_settings(ros::NodeHandle& pnh) {
   pnh.param("cloud_padding", s.cloud_padding_m, s.cloud_padding_m);
   pnh.param("task", s.task, s.task);
   pnh.param("mission", s.mission, s.mission);
+  pnh.param("profile", s.profile, s.profile);
   return s;
 }
 

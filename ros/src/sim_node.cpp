@@ -11,7 +11,9 @@
 #include <std_msgs/Float64MultiArray.h>
 #include <std_msgs/String.h>
 #include <trajectory_msgs/MultiDOFJointTrajectory.h>
+#include <visualization_msgs/MarkerArray.h>
 
+#include <Eigen/Geometry>
 #include <chrono>
 #include <cmath>
 #include <memory>
@@ -61,6 +63,8 @@ class SimNode {
     rotor_pub_ = nh.advertise<std_msgs::Float64MultiArray>("rotor_speeds", 100);
     collision_pub_ = nh.advertise<geometry_msgs::PointStamped>("collision", 100, true);
     events_pub_ = nh.advertise<std_msgs::String>("sensor_events", 100, true);
+    vehicle_pub_ = nh.advertise<visualization_msgs::MarkerArray>("vehicle_markers", 10);
+    hubs_ = core_.rotor_hubs_body();
     trajectory_sub_ = nh.subscribe("command/trajectory", 10, &SimNode::on_trajectory, this,
                                    ros::TransportHints().tcpNoDelay());
     pose_sub_ = nh.subscribe("command/pose", 10, &SimNode::on_pose, this,
@@ -183,8 +187,66 @@ class SimNode {
     std_msgs::Float64MultiArray rotors;
     for (const double w : core_.rotor_speeds()) rotors.data.push_back(w);
     rotor_pub_.publish(rotors);
+    if (publications_++ % kVehicleMarkerDivider == 0 && vehicle_pub_.getNumSubscribers() > 0) {
+      vehicle_pub_.publish(vehicle_markers(core_.truth(), now));
+    }
   }
 
+  // The true vehicle for RViz, in the world frame (no TF tree needed): the arms as lines, a disc
+  // per rotor, and the collision sphere the judge uses, translucent.
+  visualization_msgs::MarkerArray vehicle_markers(const BodySample& truth, const ros::Time& now) {
+    const Eigen::Quaterniond q(truth.attitude_wxyz[0], truth.attitude_wxyz[1],
+                               truth.attitude_wxyz[2], truth.attitude_wxyz[3]);
+    visualization_msgs::MarkerArray out;
+    visualization_msgs::Marker base;
+    base.header.frame_id = s_.frame_id;
+    base.header.stamp = now;
+    base.ns = "vehicle";
+    base.action = visualization_msgs::Marker::ADD;
+    base.pose.orientation.w = q.w();
+    base.pose.orientation.x = q.x();
+    base.pose.orientation.y = q.y();
+    base.pose.orientation.z = q.z();
+    base.color.a = 1.0F;
+    visualization_msgs::Marker arms = base;
+    arms.id = 0;
+    arms.type = visualization_msgs::Marker::LINE_LIST;
+    arms.pose.position = to_point(truth.position);
+    arms.scale.x = 0.02;
+    arms.color.r = 0.9F;
+    arms.color.g = 0.9F;
+    arms.color.b = 0.9F;
+    for (const Eigen::Vector3d& hub : hubs_) {
+      arms.points.push_back(to_point(Eigen::Vector3d::Zero()));
+      arms.points.push_back(to_point(hub));
+    }
+    out.markers.push_back(arms);
+    for (std::size_t i = 0; i < hubs_.size(); ++i) {
+      visualization_msgs::Marker rotor = base;
+      rotor.id = static_cast<int>(i) + 1;
+      rotor.type = visualization_msgs::Marker::CYLINDER;
+      rotor.pose.position = to_point(truth.position + q * hubs_[i]);
+      rotor.scale.x = rotor.scale.y = 0.2;
+      rotor.scale.z = 0.01;
+      rotor.color.r = i < 2 ? 1.0F : 0.2F;  // the two front rotors red: which way it faces
+      rotor.color.g = 0.2F;
+      rotor.color.b = i < 2 ? 0.2F : 1.0F;
+      out.markers.push_back(rotor);
+    }
+    visualization_msgs::Marker sphere = base;
+    sphere.id = static_cast<int>(hubs_.size()) + 1;
+    sphere.type = visualization_msgs::Marker::SPHERE;
+    sphere.pose.position = to_point(truth.position);
+    sphere.scale.x = sphere.scale.y = sphere.scale.z = 2.0 * core_.collision_radius_m();
+    sphere.color.r = 0.3F;
+    sphere.color.g = 1.0F;
+    sphere.color.b = 0.3F;
+    sphere.color.a = 0.25F;
+    out.markers.push_back(sphere);
+    return out;
+  }
+
+  static constexpr long kVehicleMarkerDivider = 5;  // 20 Hz at the default publish rate
   void on_trajectory(const trajectory_msgs::MultiDOFJointTrajectory::ConstPtr& msg) {
     std::string problem = check_frame(msg->header.frame_id, s_.frame_id, "command/trajectory");
     std::vector<Setpoint> setpoints;
@@ -211,7 +273,9 @@ class SimNode {
   SimCore core_;
   double waiting_for_ = -1.0;  // publication time whose trajectory the clock waits for
   ros::Publisher clock_pub_, odometry_pub_, truth_pub_, imu_pub_, rotor_pub_, collision_pub_,
-      events_pub_;
+      events_pub_, vehicle_pub_;
+  std::vector<Eigen::Vector3d> hubs_;
+  long publications_ = 0;
   ros::Subscriber trajectory_sub_, pose_sub_;
 };
 

@@ -35,12 +35,16 @@ set_tests_properties(ros_planner_node PROPERTIES TIMEOUT 400 LABELS ros)
 foreach(task t4.3 t4.2)
   set(result ${CMAKE_CURRENT_BINARY_DIR}/task_${task}.json)
   set(extra "")
+  set(bag_arg "")
   if(task STREQUAL "t4.2")
-    set(extra "--sensor-failure")
+    # t4.2 also records the flight (task.launch bag:=) and checks the bag's topics.
+    set(bag ${CMAKE_CURRENT_BINARY_DIR}/task_${task}.bag)
+    set(extra "--sensor-failure --bag ${bag}")
+    set(bag_arg "bag:=${bag}")
   endif()
   add_test(NAME ros_task_${task}
            COMMAND ${MAVNAV_ROS_HARNESS} --timeout 400 --
-                   sh -c "rm -f ${result} && roslaunch ${CMAKE_CURRENT_SOURCE_DIR}/../launch/task.launch task:=${task} result:=${result} timeout:=300 && ${CMAKE_CURRENT_SOURCE_DIR}/check_task_result.py ${result} $<TARGET_FILE:mavnav> ${task} ${extra}")
+                   sh -c "rm -f ${result} ${bag} && roslaunch ${CMAKE_CURRENT_SOURCE_DIR}/../launch/task.launch task:=${task} result:=${result} timeout:=300 ${bag_arg} && ${CMAKE_CURRENT_SOURCE_DIR}/check_task_result.py ${result} $<TARGET_FILE:mavnav> ${task} ${extra}")
   set_tests_properties(ros_task_${task} PROPERTIES TIMEOUT 500 LABELS ros
     ENVIRONMENT "ROS_PACKAGE_PATH=${CMAKE_CURRENT_SOURCE_DIR}/..;CMAKE_PREFIX_PATH=${MAVNAV_ROS_DEVEL};PYTHONUNBUFFERED=1")
 endforeach()

@@ -83,6 +83,24 @@ std::vector<std::string> pipeline_names() {
   return {"mavnav", "classic", "straight"};
 }
 
+PipelineOptions mavnav_pipeline_options(const FlightOptions& options) {
+  PipelineOptions p;
+  p.radius_m = options.radius_m;
+  p.max_speed_m_s = options.max_speed_m_s;
+  p.max_acceleration_m_s2 = options.max_acceleration_m_s2;
+  p.acceleration_lead_s = options.acceleration_lead_s;
+  p.terminal_time_constant_s = options.terminal_time_constant_s;
+  p.max_segment_length_m = options.max_segment_length_m;
+  p.trajectory_max_tilt_rad = options.trajectory_max_tilt_rad;
+  p.trajectory_max_body_rate_rad_s = options.trajectory_max_body_rate_rad_s;
+  p.thrust_limit_fraction = options.thrust_limit_fraction;
+  p.straight_legs = options.straight_legs;
+  p.straight_leg = options.straight_leg;
+  p.straight_terminal_time_constant_s = options.straight_terminal_time_constant_s;
+  p.plan_budget_ms = 60'000.0;  // a backstop only: the expansion budget decides (determinism)
+  return p;
+}
+
 sim::MissionConfig flight_config(const FlightOptions& options, const MissionWorld& world) {
   sim::MissionConfig config;
   config.seed = options.seed;
@@ -101,21 +119,7 @@ sim::MissionConfig flight_config(const FlightOptions& options, const MissionWorl
 Flight fly(const sim::Mission& mission, const MissionWorld& world, const FlightOptions& options) {
   std::unique_ptr<sim::LegPlanner> planner;
   if (options.pipeline == "mavnav") {
-    PipelineOptions p;
-    p.radius_m = options.radius_m;
-    p.max_speed_m_s = options.max_speed_m_s;
-    p.max_acceleration_m_s2 = options.max_acceleration_m_s2;
-    p.acceleration_lead_s = options.acceleration_lead_s;
-    p.terminal_time_constant_s = options.terminal_time_constant_s;
-    p.max_segment_length_m = options.max_segment_length_m;
-    p.trajectory_max_tilt_rad = options.trajectory_max_tilt_rad;
-    p.trajectory_max_body_rate_rad_s = options.trajectory_max_body_rate_rad_s;
-    p.thrust_limit_fraction = options.thrust_limit_fraction;
-    p.straight_legs = options.straight_legs;
-    p.straight_leg = options.straight_leg;
-    p.straight_terminal_time_constant_s = options.straight_terminal_time_constant_s;
-    p.plan_budget_ms = 60'000.0;  // a backstop only: the expansion budget decides (determinism)
-    planner = std::make_unique<MavnavPipeline>(world.planning(), p);
+    planner = std::make_unique<MavnavPipeline>(world.planning(), mavnav_pipeline_options(options));
   } else if (options.pipeline == "classic") {
     planner = std::make_unique<ClassicPipeline>(world.planning());
   } else if (options.pipeline == "straight") {

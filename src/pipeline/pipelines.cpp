@@ -88,6 +88,7 @@ std::optional<sim::Leg> MavnavPipeline::plan_leg(const Eigen::Vector3d& from_est
       plan_with_radius_policy(*planner_, field_, request, options_.preferred_extra_clearance_m,
                               minimum_radius_m, options_.radius_step_m);
   const plan::PlanResult& planned = choice.result;
+  last_path_.clear();
   if (planned.status != plan::PlanStatus::kOk) {
     last_outcome_ = std::string(plan::to_string(planned.status)) + ": " + planned.reason;
     return std::nullopt;
@@ -103,6 +104,7 @@ std::optional<sim::Leg> MavnavPipeline::plan_leg(const Eigen::Vector3d& from_est
   const path::Path route = path::tauten(path::shortcut(planned.waypoints, field_, radius_m), field_,
                                         choice.planned_radius_m)
                                .path;
+  last_path_ = route;
   traj::TrajectoryOptions t;
   t.max_speed_m_s = options_.max_speed_m_s;
   t.max_acceleration_m_s2 = options_.max_acceleration_m_s2;

@@ -50,15 +50,24 @@ VehicleSim::VehicleSim(const Mission& mission, const MissionConfig& config,
       imu_(mission.imu, derive_seed(config.seed, 1)),
       sensors_(make_sensors(mission, config.seed)),
       estimator_(config.estimator, mission.pose_sensors, start_state(mission), 0.0),
-      controller_(config.vehicle, config.gains) {
+      controller_(config.vehicle, config.gains),
+      integrator_(config.gains, config.vehicle.total_mass_kg()),
+      hover_max_integral_m_s2_(config.gains.hover_max_integral_m_s2) {
   body_.reset(start_state(mission), mission.start_on_ground);
   const double radius = config.vehicle.collision_radius_m;
   clearance_ = judged_clearance(truth_, mission.start_position, radius);
   armed_ = clearance_ >= radius;
 }
 
-void VehicleSim::step(const Setpoint& setpoint) {
-  const ControlOutput control = controller_.compute(estimator_.state(), setpoint);
+void VehicleSim::step(const Setpoint& reference) {
+  Setpoint setpoint = reference;
+  if (setpoint.soft_hover > 0.0) {  // as run_mission: in wind the gusts need the stiff loop
+    const double wind = integrator_.acceleration().norm() / hover_max_integral_m_s2_;
+    setpoint.soft_hover *= std::clamp(2.0 * (1.0 - wind), 0.0, 1.0);
+  }
+  const ControlOutput control =
+      controller_.compute(estimator_.state(), setpoint, integrator_.acceleration());
+  integrator_.update(estimator_.state(), setpoint, control, dt_);
   wind_.step(dt_);
   body_.step(control.rotor_speed_rad_s, wind_.velocity(), dt_);
   ++steps_;

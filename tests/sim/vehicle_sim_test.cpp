@@ -45,6 +45,33 @@ TEST(VehicleSim, StepsLikeRunMissionWhileHolding) {
   EXPECT_FALSE(sim.in_contact());
 }
 
+// The same in wind with the position integral and the hover gains of `mavnav fly`'s controller:
+// the integral's state must follow run_mission's step for step (without it in VehicleSim, the
+// 3 m/s wind pushes the two apart within the first second).
+TEST(VehicleSim, StepsLikeRunMissionWithThePositionIntegralInWind) {
+  Mission m = hover_mission();
+  m.wind.mean_m_s = {3.0, -1.0, 0.0};
+  m.wind.gust_sigma_m_s = 0.5;
+  MissionConfig config;
+  config.seed = 11;
+  config.gains.position_integral.setConstant(1.0);
+  config.gains.hover_position_xy = 2.5;
+  config.gains.hover_velocity_xy = 3.0;
+  NoLeg planner;
+  const MissionResult reference = run_mission(m, config, planner);
+  VehicleSim sim(m, config, nullptr);
+  Setpoint hold;
+  hold.position = m.start_position;
+  int compared = 0;
+  for (const LogRow& row : reference.log) {
+    if (row.t_s > 1.999) break;
+    while (sim.time_s() < row.t_s - 1e-9) sim.step(hold);
+    EXPECT_EQ(sim.truth().position, row.position) << row.t_s;
+    ++compared;
+  }
+  EXPECT_GT(compared, 100);
+}
+
 TEST(VehicleSim, ATakeOffIsNoContactButFlyingIntoTheGroundIs) {
   Mission m = hover_mission();
   m.start_position = {0.0, 0.0, 0.0};

@@ -110,6 +110,11 @@ struct FlightOptions {
   bool keep_log = true;  // false drops MissionResult::log after scoring (comparisons)
 };
 
+// The leg planner options of a `mavnav` flight: FlightOptions' radius, limits and trajectory
+// shape, and the counted budget that keeps a flight deterministic (the wall-time budget is only a
+// backstop). Front ends that fly legs themselves (the ROS planner node) plan with these.
+PipelineOptions mavnav_pipeline_options(const FlightOptions& options);
+
 // The simulator configuration a flight of options.pipeline uses: the emergency stop sits below
 // the smallest planning radius (0.33 m body + 0.1 m, looking 0.2 s ahead; sim::SafeguardOptions'
 // defaults are 0.2 m and 0.5 s, for blind legs), so that it guards against tracking errors, not

@@ -112,12 +112,16 @@ class MavnavPipeline : public sim::LegPlanner {
   // the radius when the policy fell back below radius_m).
   [[nodiscard]] const std::string& last_outcome() const { return last_outcome_; }
   [[nodiscard]] std::string outcome() const override { return last_outcome_; }
+  // The verified path the last successful call fitted its trajectory to (start first); empty
+  // after a failed call.
+  [[nodiscard]] const std::vector<Eigen::Vector3d>& last_path() const { return last_path_; }
 
  private:
   const map::DistanceField& field_;
   PipelineOptions options_;
   std::unique_ptr<plan::Planner> planner_;
   std::string last_outcome_;
+  std::vector<Eigen::Vector3d> last_path_;
 };
 
 struct ClassicPipelineOptions {

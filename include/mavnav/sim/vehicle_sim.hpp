@@ -4,7 +4,8 @@
 // its setpoints from topics.
 //
 // Each step() does what run_mission does in one physics step, in the same order and with the same
-// seed streams: the controller acts on the estimate, then wind, rigid body, IMU, pose sensors and
+// seed streams: the controller acts on the estimate (with the position integral, and the hover
+// gains of Setpoint::soft_hover scaled down in wind), then wind, rigid body, IMU, pose sensors and
 // estimator advance by 1/physics_rate_hz. Contact with the world (map truth and the ground plane
 // z = 0) is judged as run_mission's judge does, from the moment the vehicle first has clearance
 // (a take-off from the ground is not a collision).
@@ -62,6 +63,8 @@ class VehicleSim {
   std::vector<PoseSensor> sensors_;
   Estimator estimator_;
   LeeController controller_;
+  PositionIntegrator integrator_;
+  double hover_max_integral_m_s2_;
   ImuSample imu_sample_;
   double clearance_ = 0.0;
   bool armed_ = false;

@@ -1,5 +1,6 @@
 #include "core/planner_core.hpp"
 
+#include <chrono>
 #include <cmath>
 #include <exception>
 #include <nlohmann/json.hpp>
@@ -9,6 +10,7 @@
 #include "mavnav/core/error.hpp"
 #include "mavnav/map/distance_field.hpp"
 #include "mavnav/map/map_io.hpp"
+#include "mavnav/pipeline/flight.hpp"
 #include "mavnav/pipeline/pipelines.hpp"
 #include "mavnav/pipeline/route.hpp"
 #include "mavnav/plan/planner.hpp"
@@ -65,6 +67,48 @@ std::vector<Setpoint> sample(const traj::Trajectory& trajectory, double rate_hz)
   return out;
 }
 
+// The leg planner options of ~profile "fly": `mavnav fly`'s, with the node's radius, limits,
+// planner, budget and vehicle.
+pipeline::PipelineOptions leg_options(const PlannerSettings& settings,
+                                      const pipeline::RouteOptions& route) {
+  pipeline::FlightOptions flight;
+  flight.radius_m = settings.radius_m;
+  flight.max_speed_m_s = settings.vmax_m_s;
+  flight.max_acceleration_m_s2 = settings.amax_m_s2;
+  pipeline::PipelineOptions options = pipeline::mavnav_pipeline_options(flight);
+  options.planner = settings.planner;
+  options.plan_budget_ms = settings.budget_ms;
+  options.vehicle = route.vehicle;
+  return options;
+}
+
+// A waypoint-mode leg (no trajectory could be fitted to the verified path) as setpoints: the
+// polyline at 1 m/s, the slow and safe way the simulator flies such legs node by node.
+std::vector<Setpoint> polyline_setpoints(const Eigen::Vector3d& from,
+                                         const std::vector<Eigen::Vector3d>& nodes, double yaw_rad,
+                                         double rate_hz) {
+  constexpr double kSpeed = 1.0;
+  std::vector<Setpoint> out;
+  double t0 = 0.0;
+  Eigen::Vector3d a = from;
+  for (const Eigen::Vector3d& b : nodes) {
+    const double length = (b - a).norm();
+    const double duration = length / kSpeed;
+    const Eigen::Vector3d velocity =
+        length > 0.0 ? Eigen::Vector3d((b - a) / duration) : Eigen::Vector3d::Zero();
+    const auto steps = static_cast<long>(std::ceil(duration * rate_hz));
+    for (long k = 0; k < steps; ++k) {
+      const double u = static_cast<double>(k) / static_cast<double>(steps);
+      out.push_back(
+          {t0 + u * duration, a + u * (b - a), velocity, Eigen::Vector3d::Zero(), yaw_rad, 0.0});
+    }
+    t0 += duration;
+    a = b;
+  }
+  out.push_back({t0, a, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), yaw_rad, 0.0});
+  return out;
+}
+
 }  // namespace
 
 // One map with its distance field and the planner kept for all queries on it.
@@ -86,6 +130,7 @@ struct PlannerWorld {
   std::unique_ptr<map::DistanceField> field;
   std::unique_ptr<plan::Planner> planner;
   std::string source;
+  std::unique_ptr<pipeline::MavnavPipeline> legs;  // ~profile "fly", made at the first goal
 };
 
 struct PlannerCore::Impl {
@@ -97,6 +142,10 @@ struct PlannerCore::Impl {
 
 PlannerCore::PlannerCore(PlannerSettings settings) : impl_(std::make_unique<Impl>()) {
   impl_->options = route_options(settings);
+  if (settings.profile != "plan" && settings.profile != "fly") {
+    throw Error(ErrorKind::kBadInput,
+                "~profile: expected 'plan' or 'fly', got '" + settings.profile + "'");
+  }
   impl_->policy = unknown_policy(settings);
   impl_->settings = std::move(settings);
   if (!impl_->settings.map.empty()) {
@@ -230,6 +279,71 @@ QueryOutcome PlannerCore::plan(const std::string& query, const std::string& prob
     out.reason = std::string("planning failed: ") + e.what();
     out.status =
         nlohmann::json{{"status", "error"}, {"query", query}, {"reason", out.reason}}.dump();
+    return out;
+  }
+}
+
+QueryOutcome PlannerCore::plan_goal(const std::string& problem, const Eigen::Vector3d& start,
+                                    const Eigen::Vector3d& goal) {
+  if (impl_->settings.profile != "fly" || !problem.empty() || !impl_->world) {
+    return plan("goal", problem, start, goal);
+  }
+  QueryOutcome out;
+  try {
+    PlannerWorld& world = *impl_->world;
+    if (!world.legs) {
+      world.legs = std::make_unique<pipeline::MavnavPipeline>(
+          *world.field, leg_options(impl_->settings, impl_->options));
+    }
+    nlohmann::json status{{"query", "goal"}, {"profile", "fly"}};
+    const auto started = std::chrono::steady_clock::now();
+    const std::optional<sim::Leg> leg = world.legs->plan_leg(start, goal, 0.0);
+    status["planning_ms"] =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started)
+            .count();
+    status["outcome"] = world.legs->last_outcome();
+    if (!leg) {
+      out.reason = world.legs->last_outcome();
+      status["status"] = "no_path";
+      status["reason"] = out.reason;
+      out.status = status.dump();
+      return out;
+    }
+    out.waypoints = world.legs->last_path();
+    if (leg->mode == sim::Leg::Mode::kTrajectory) {
+      const double rate = impl_->options.rate_hz;
+      const auto count = static_cast<long>(std::floor(leg->duration_s * rate + 1e-9));
+      if (count > 10'000'000) throw Error(ErrorKind::kResourceLimit, "leg too long for ~rate");
+      out.setpoints.reserve(static_cast<std::size_t>(count) + 2);
+      const auto add = [&](double t) {
+        const sim::Setpoint s = leg->reference(t);
+        out.setpoints.push_back(
+            {t, s.position, s.velocity, s.acceleration, s.yaw_rad, s.yaw_rate_rad_s});
+      };
+      for (long k = 0; k <= count; ++k) add(static_cast<double>(k) / rate);
+      if (leg->duration_s - out.setpoints.back().time_s > 1e-9) add(leg->duration_s);
+    } else {
+      out.setpoints =
+          polyline_setpoints(start, leg->waypoints, leg->yaw_rad, impl_->options.rate_hz);
+    }
+    double length = 0.0;
+    nlohmann::json points = nlohmann::json::array();
+    for (std::size_t i = 0; i < out.waypoints.size(); ++i) {
+      if (i > 0) length += (out.waypoints[i] - out.waypoints[i - 1]).norm();
+      points.push_back({out.waypoints[i].x(), out.waypoints[i].y(), out.waypoints[i].z()});
+    }
+    status["status"] = "ok";
+    status["waypoints"] = points;
+    status["length_m"] = length;
+    status["duration_s"] = out.setpoints.back().time_s;
+    out.status = status.dump();
+    out.ok = true;
+    return out;
+  } catch (const std::exception& e) {
+    out = QueryOutcome{};
+    out.reason = std::string("planning failed: ") + e.what();
+    out.status =
+        nlohmann::json{{"status", "error"}, {"query", "goal"}, {"reason", out.reason}}.dump();
     return out;
   }
 }

@@ -35,6 +35,12 @@ struct PlannerSettings {
   // t4.2 the empty world `mavnav fly` plans in).
   std::string task;
   std::string mission;
+  // ~profile: how a goal becomes a trajectory. "plan": `mavnav plan`'s chain (plan, taut,
+  // verify, minimum snap at ~vmax/~amax). "fly": the leg planner of `mavnav fly`
+  // (pipeline::MavnavPipeline: radius policy, envelope profile on straight legs, terminal glide
+  // onto the goal), so a flight over ROS flies what `mavnav fly` flies. The ~plan service always
+  // uses "plan".
+  std::string profile = "plan";
 };
 
 // One sample of a trajectory: what a position controller tracks (world frame, SI).
@@ -83,6 +89,10 @@ class PlannerCore {
   // with it); `snap_m`: how far a blocked goal may move. Never throws.
   QueryOutcome plan(const std::string& query, const std::string& problem,
                     const Eigen::Vector3d& start, const Eigen::Vector3d& goal, double snap_m = 0.0);
+  // A goal to fly to: plan() under ~profile "plan", the flight leg planner under "fly". Never
+  // throws.
+  QueryOutcome plan_goal(const std::string& problem, const Eigen::Vector3d& start,
+                         const Eigen::Vector3d& goal);
 
   // The ~status JSON of a query rejected before planning.
   [[nodiscard]] static std::string rejection_status(const std::string& query,

@@ -3,6 +3,7 @@
 #include "core/mission_source.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <optional>
 
 #include "mavnav/map/distance_field.hpp"
@@ -48,6 +49,7 @@ struct SimCore::Impl {
   // The reference: setpoints from a topic, or a line; otherwise hold `hold`.
   std::vector<Setpoint> setpoints;
   double setpoints_start_s = 0.0;
+  double soft_hover = 0.0;  // sim::Setpoint::soft_hover of the tracked trajectory
   std::optional<sim::MinimumJerkLine> line;
   double line_start_s = 0.0;
   double line_yaw = 0.0;
@@ -65,6 +67,7 @@ struct SimCore::Impl {
     const auto after = std::upper_bound(setpoints.begin(), setpoints.end(), tau,
                                         [](double v, const Setpoint& s) { return v < s.time_s; });
     sim::Setpoint out;
+    out.soft_hover = soft_hover;
     const auto set = [&out](const Setpoint& s) {
       out.position = s.position;
       out.velocity = s.velocity;
@@ -88,6 +91,10 @@ struct SimCore::Impl {
       out.acceleration = a.acceleration + u * (b.acceleration - a.acceleration);
       out.yaw_rad = a.yaw_rad + u * (b.yaw_rad - a.yaw_rad);
       out.yaw_rate_rad_s = a.yaw_rate_rad_s + u * (b.yaw_rate_rad_s - a.yaw_rate_rad_s);
+      // MultiDOFJointTrajectory carries no jerk: the slope of the acceleration between samples
+      // restores the controller's body-rate feed-forward that `mavnav fly` gets from the
+      // trajectory itself.
+      out.jerk = (b.acceleration - a.acceleration) / (b.time_s - a.time_s);
     }
     return out;
   }
@@ -117,8 +124,27 @@ const TaskPlan& SimCore::plan() const {
   return impl_->plan;
 }
 
+namespace {
+// MultiDOFJointTrajectory carries no gain schedule, so the controller applies `mavnav fly`'s own
+// rule (pipeline::MavnavPipeline): the soft hover gains at the end of a straight leg — the
+// envelope profile's slow glide — and the full gains after a curved (minimum-snap) one.
+double soft_hover_of(const std::vector<Setpoint>& setpoints) {
+  if (setpoints.size() < 2) return 0.0;
+  const Eigen::Vector3d a = setpoints.front().position;
+  const Eigen::Vector3d ab = setpoints.back().position - a;
+  const double length = ab.norm();
+  if (length < 1e-6) return 0.0;
+  constexpr double kStraightTolerance = 0.01;  // m from the start–end line
+  for (const Setpoint& s : setpoints) {
+    if ((s.position - a).cross(ab).norm() / length > kStraightTolerance) return 0.0;
+  }
+  return 1.0;
+}
+}  // namespace
+
 void SimCore::track(std::vector<Setpoint> setpoints, double start_s) {
   impl_->line.reset();
+  impl_->soft_hover = soft_hover_of(setpoints);
   impl_->setpoints = std::move(setpoints);
   impl_->setpoints_start_s = start_s;
 }
@@ -156,6 +182,17 @@ std::array<double, 6> SimCore::rotor_speeds() const {
   std::array<double, 6> out{};
   for (int i = 0; i < 6; ++i) out[static_cast<std::size_t>(i)] = impl_->vehicle->rotor_speeds()[i];
   return out;
+}
+std::vector<Eigen::Vector3d> SimCore::rotor_hubs_body() const {
+  const VehicleParams& v = impl_->vehicle->vehicle();
+  std::vector<Eigen::Vector3d> hubs;
+  for (const double angle : v.arm_angles_rad) {
+    hubs.emplace_back(v.arm_length_m * std::cos(angle), v.arm_length_m * std::sin(angle), 0.0);
+  }
+  return hubs;
+}
+double SimCore::collision_radius_m() const {
+  return impl_->vehicle->vehicle().collision_radius_m;
 }
 double SimCore::clearance() const {
   return impl_->vehicle->clearance();

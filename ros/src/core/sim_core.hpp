@@ -42,6 +42,9 @@ class SimCore {
   [[nodiscard]] Eigen::Vector3d imu_gyro() const;
   [[nodiscard]] std::array<double, 6> rotor_speeds() const;
   [[nodiscard]] double clearance() const;
+  // Rotor hubs in the body frame (m): the vehicle's arms, for drawing it.
+  [[nodiscard]] std::vector<Eigen::Vector3d> rotor_hubs_body() const;
+  [[nodiscard]] double collision_radius_m() const;
   [[nodiscard]] bool contact_began() const;
   [[nodiscard]] int active_sensor() const;
   // Sensor events (failed/recovered/activated) since the last call, as text.
