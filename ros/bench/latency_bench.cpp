@@ -11,12 +11,14 @@
 #include <nav_msgs/Odometry.h>
 #include <ros/callback_queue.h>
 #include <ros/ros.h>
+#include <std_msgs/String.h>
 #include <trajectory_msgs/MultiDOFJointTrajectory.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <random>
+#include <regex>
 #include <vector>
 
 #include "adapter/messages.hpp"
@@ -70,6 +72,7 @@ int main(int argc, char** argv) {
     double direct_ms = 0.0;
     double topic_ms = 0.0;
     double convert_ms = 0.0;
+    double callback_ms = -1.0;  // the node's own goal → publish time (its ~status)
     std::size_t bytes = 0;
   };
   std::vector<Query> queries;
@@ -92,6 +95,19 @@ int main(int argc, char** argv) {
       [&](const trajectory_msgs::MultiDOFJointTrajectory::ConstPtr&) {
         arrived = Clock::now();
         ++received;
+      },
+      ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
+  std::size_t statuses = 0;
+  double last_callback_ms = -1.0;
+  const std::regex callback_field("\"callback_ms\":([-+0-9.eE]+)");
+  ros::Subscriber status = nh.subscribe<std_msgs::String>(
+      "planner/status", 10,
+      [&](const std_msgs::String::ConstPtr& msg) {
+        std::smatch m;
+        if (std::regex_search(msg->data, m, callback_field)) {
+          last_callback_ms = std::stod(m[1].str());
+          ++statuses;
+        }
       },
       ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
   if (!spin_until(
@@ -134,6 +150,7 @@ int main(int argc, char** argv) {
     q.convert_ms = ms_since(convert_start);
     q.bytes = wire.num_bytes;
     const std::size_t before = received;
+    const std::size_t statuses_before = statuses;
     const auto t0 = Clock::now();
     goal.publish(g);
     if (!spin_until([&] { return received > before; }, 30.0)) {
@@ -142,8 +159,11 @@ int main(int argc, char** argv) {
       continue;
     }
     q.topic_ms = std::chrono::duration<double, std::milli>(arrived - t0).count();
+    if (spin_until([&] { return statuses > statuses_before; }, 30.0)) {
+      q.callback_ms = last_callback_ms;
+    }
   }
-  std::vector<double> direct, topic, overhead, convert, bytes;
+  std::vector<double> direct, topic, overhead, convert, bytes, transport;
   for (const auto& q : queries) {
     if (q.topic_ms < 0) continue;
     convert.push_back(q.convert_ms);
@@ -151,15 +171,19 @@ int main(int argc, char** argv) {
     direct.push_back(q.direct_ms);
     topic.push_back(q.topic_ms);
     overhead.push_back(q.topic_ms - q.direct_ms);
+    if (q.callback_ms >= 0.0) transport.push_back(q.topic_ms - q.callback_ms);
   }
   if (topic.empty()) return 1;
   std::printf(
       "{\"goals\": %zu, \"lost\": %d, \"direct_ms\": {\"median\": %.3f, \"p99\": %.3f}, "
       "\"topics_ms\": {\"median\": %.3f, \"p99\": %.3f}, "
       "\"overhead_ms\": {\"median\": %.3f, \"p99\": %.3f}, "
-      "\"message_ms\": {\"median\": %.3f, \"p99\": %.3f}, \"message_bytes_median\": %.0f}\n",
+      "\"message_ms\": {\"median\": %.3f, \"p99\": %.3f}, \"message_bytes_median\": %.0f, "
+      "\"outside_callback_ms\": {\"median\": %.3f, \"p99\": %.3f, \"count\": %zu}}\n",
       topic.size(), lost, quantile(direct, 0.5), quantile(direct, 0.99), quantile(topic, 0.5),
       quantile(topic, 0.99), quantile(overhead, 0.5), quantile(overhead, 0.99),
-      quantile(convert, 0.5), quantile(convert, 0.99), quantile(bytes, 0.5));
+      quantile(convert, 0.5), quantile(convert, 0.99), quantile(bytes, 0.5),
+      transport.empty() ? -1.0 : quantile(transport, 0.5),
+      transport.empty() ? -1.0 : quantile(transport, 0.99), transport.size());
   return lost == 0 ? 0 : 1;
 }

@@ -92,6 +92,7 @@ class PlannerNode {
   }
 
   void on_goal(const geometry_msgs::PoseStamped::ConstPtr& msg) {
+    const auto received = std::chrono::steady_clock::now();
     std::string problem = check_pose(*msg, frame_, "goal");
     if (problem.empty() && !pose_) problem = "no odometry yet: the start pose is unknown";
     const QueryOutcome outcome = core_.plan_goal(problem, pose_.value_or(Eigen::Vector3d::Zero()),
@@ -103,10 +104,15 @@ class PlannerNode {
     }
     const ros::Time stamp = ros::Time::now();
     trajectory_pub_.publish(to_trajectory(outcome.setpoints, frame_, stamp));
-    path_pub_.publish(to_path(outcome.waypoints, frame_, stamp));
+    // The node's own time from receiving the goal to handing the trajectory to the transport:
+    // what a latency measurement subtracts to isolate ROS's share (ros/bench/latency_bench.cpp).
+    const double callback_ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - received)
+            .count();
     markers_pub_.publish(
         route_markers(outcome.waypoints, core_.settings().radius_m, frame_, stamp));
-    publish_status(outcome.status);
+    path_pub_.publish(to_path(outcome.waypoints, frame_, stamp));
+    publish_status(PlannerCore::with_number(outcome.status, "callback_ms", callback_ms));
   }
 
   bool on_plan(nav_msgs::GetPlan::Request& request, nav_msgs::GetPlan::Response& response) {

@@ -236,6 +236,14 @@ std::vector<Eigen::Vector3d> PlannerCore::occupied_centres(std::size_t max_count
   return out;
 }
 
+std::string PlannerCore::with_number(const std::string& status, const std::string& key,
+                                     double value) {
+  nlohmann::json j = nlohmann::json::parse(status, nullptr, false);
+  if (!j.is_object()) return status;
+  j[key] = value;
+  return j.dump();
+}
+
 std::string PlannerCore::rejection_status(const std::string& query, const std::string& reason) {
   return nlohmann::json{{"status", "invalid_query"}, {"query", query}, {"reason", reason}}.dump();
 }

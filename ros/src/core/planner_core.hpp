@@ -94,6 +94,10 @@ class PlannerCore {
   QueryOutcome plan_goal(const std::string& problem, const Eigen::Vector3d& start,
                          const Eigen::Vector3d& goal);
 
+  // `status` (a ~status JSON object) with the number `key`: `value` added.
+  [[nodiscard]] static std::string with_number(const std::string& status, const std::string& key,
+                                               double value);
+
   // The ~status JSON of a query rejected before planning.
   [[nodiscard]] static std::string rejection_status(const std::string& query,
                                                     const std::string& reason);
