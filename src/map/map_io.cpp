@@ -145,6 +145,8 @@ class TreeStreamValidator {
     }
     return nodes_;
   }
+  // Nodes with children (each holds liboctomap's array of 8 child pointers).
+  [[nodiscard]] std::int64_t inner_nodes() const { return inner_; }
 
  private:
   unsigned char next_byte() {
@@ -156,6 +158,7 @@ class TreeStreamValidator {
     const unsigned char lo = next_byte();
     const unsigned char hi = next_byte();
     const unsigned bits = lo | (unsigned{hi} << 8);
+    if (bits != 0) ++inner_;
     for (int child = 0; child < 8; ++child) {
       const unsigned pair = (bits >> (2 * child)) & 3U;
       if (pair == 0) continue;
@@ -175,6 +178,7 @@ class TreeStreamValidator {
     }
     if (!std::isfinite(value)) bad(name_, "corrupt OctoMap data (non-finite occupancy value)");
     const unsigned char children = next_byte();
+    if (children != 0) ++inner_;
     for (int child = 0; child < 8; ++child) {
       if ((children >> child) & 1U) {
         if (depth + 1 > kTreeDepth) bad(name_, "corrupt OctoMap data (tree deeper than 16 levels)");
@@ -188,7 +192,28 @@ class TreeStreamValidator {
   std::string name_;
   std::size_t pos_ = 0;
   std::int64_t nodes_ = 0;
+  std::int64_t inner_ = 0;
 };
+
+// What liboctomap allocates to build a tree of `nodes` nodes, `inner` of them with children: a
+// node each, an array of 8 child pointers per inner node, and the allocator's bookkeeping per
+// allocation. Checked before the tree is built: a few megabytes of stream can describe gigabytes
+// of tree (every 2-byte inner node of a .bt may carry 8 leaves).
+void check_tree_memory(std::int64_t nodes, std::int64_t inner, std::int64_t limit_bytes,
+                       const std::string& name) {
+  constexpr double kAllocationOverhead = 16.0;
+  const double bytes =
+      double(nodes) * (double(sizeof(octomap::OcTreeNode)) + kAllocationOverhead) +
+      double(inner) * (8.0 * double(sizeof(octomap::OcTreeNode*)) + kAllocationOverhead);
+  if (bytes > double(limit_bytes)) {
+    std::ostringstream message;
+    message.precision(4);
+    message << name << ": OctoMap tree of " << nodes << " nodes needs " << bytes / double(1 << 20)
+            << " MiB to read, above the memory limit of " << double(limit_bytes) / double(1 << 20)
+            << " MiB (raise the limit)";
+    throw Error(ErrorKind::kResourceLimit, message.str());
+  }
+}
 
 VoxelGrid expand_octree(const octomap::OcTree& tree, const LoadOptions& options,
                         const std::string& name) {
@@ -260,11 +285,13 @@ VoxelGrid load_octomap(const std::string& text, bool binary, const LoadOptions& 
                        const std::string& name) {
   const OctomapHeader header = parse_octomap_header(text, name);
   const std::string_view data = std::string_view(text).substr(header.data_offset);
-  const std::int64_t nodes = TreeStreamValidator(data, binary, name).run();
+  TreeStreamValidator validator(data, binary, name);
+  const std::int64_t nodes = validator.run();
   if (nodes != header.size) {
     bad(name, "OctoMap data holds " + std::to_string(nodes) + " nodes but the header says " +
                   std::to_string(header.size));
   }
+  check_tree_memory(nodes, validator.inner_nodes(), options.memory_limit_bytes, name);
   octomap::OcTree tree(header.resolution);
   std::istringstream stream(std::string(data), std::ios::binary);
   const SilenceOctomap quiet;

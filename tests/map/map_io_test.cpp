@@ -179,6 +179,57 @@ TEST(Octomap, TruncatedAndCorruptFilesAreRejected) {
   EXPECT_EQ(load_error_kind(write_text("garbage.bt", garbage)), ErrorKind::kBadInput);
 }
 
+// A full binary tree, every inner node down to `inner_depth` with 8 inner children and those at
+// `inner_depth` with 8 leaves: 2 bytes per inner node in the stream, so the file is small while
+// the tree it describes is large.
+std::string full_tree_bt(int inner_depth, std::int64_t* nodes) {
+  std::string data;
+  std::int64_t inner = 0;
+  std::int64_t per_level = 1;
+  for (int depth = 0; depth <= inner_depth; ++depth) inner += per_level, per_level *= 8;
+  *nodes = inner + per_level;  // per_level is now 8^(inner_depth + 1): the leaves
+  const auto node = [&](auto&& self, int depth) -> void {
+    const char pairs = depth < inner_depth ? char(0xFF) : char(0x55);  // 11: inner, 01: leaf
+    data += pairs;
+    data += pairs;
+    if (depth < inner_depth) {
+      for (int child = 0; child < 8; ++child) self(self, depth + 1);
+    }
+  };
+  node(node, 0);
+  return "# Octomap OcTree binary file\nid OcTree\nsize " + std::to_string(*nodes) +
+         "\nres 0.1\ndata\n" + data;
+}
+
+TEST(Octomap, TreeMemoryIsCheckedFromTheStreamBeforeTheTreeIsBuilt) {
+  std::int64_t nodes = 0;
+  const std::string text = full_tree_bt(4, &nodes);
+  ASSERT_EQ(nodes, 4681 + 32768);  // Σ 8^k for k ≤ 4 inner nodes, 8^5 leaves
+  ASSERT_LT(text.size(), 10'000U);
+  const auto path = write_text("bomb.bt", text);
+  // ≥ 37449 nodes of ≥ 16 bytes: at least 0.57 MiB of tree, refused under a 0.5 MiB limit.
+  LoadOptions tight;
+  tight.memory_limit_bytes = std::int64_t{1} << 19;
+  try {
+    (void)load_map(path, tight);
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), ErrorKind::kResourceLimit);
+    EXPECT_NE(std::string(e.what()).find("OctoMap tree of 37449 nodes"), std::string::npos)
+        << e.what();
+  }
+  // Under the default limit the tree is read; its leaves then span 2^16 voxels per axis, which
+  // the dense grid's own check refuses.
+  try {
+    (void)load_map(path);
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), ErrorKind::kResourceLimit);
+    EXPECT_NE(std::string(e.what()).find("map of 65536 x 65536 x 65536"), std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(Octomap, WriterRoundTripsThroughLiboctomap) {
   VoxelGrid grid(Index3(12, 9, 7), 0.25, Eigen::Vector3d(-1.0, 0.5, 0.0), VoxelState::kFree);
   SplitMix64 rng(8);
