@@ -2,6 +2,7 @@
 #include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <optional>
 #include <sstream>
 
 #include "common.hpp"
@@ -173,23 +174,34 @@ Runner add_plan_command(CLI::App& app) {
     pipeline::validate(options);
     if (!args->vehicle.empty()) options.vehicle = load_vehicle(args->vehicle);
     const map::LoadedMap loaded = map::load_map(args->map.path, args->map.options());
-    const map::DistanceField field(loaded.grid, policy);
-    // Loading and the distance field are charged to the time budget; the planner's own
-    // preparation is charged inside plan().
-    const double setup_ms = milliseconds_since(command_started);
-    pipeline::Route route;
-    if (setup_ms >= args->budget_ms) {
+    // Loading and the distance field are charged to the time budget, each checked as it ends
+    // (neither can be interrupted, so a budget shorter than the load overshoots by the load
+    // alone); the planner's own preparation is charged inside plan().
+    const auto setup_exhausted = [&](const char* stage) -> std::optional<pipeline::Route> {
+      const double setup_ms = milliseconds_since(command_started);
+      if (setup_ms < args->budget_ms) return std::nullopt;
       std::ostringstream why;
       why << std::fixed << std::setprecision(1) << "time budget of " << args->budget_ms
-          << " ms spent on set-up (loading the map and its distance field took " << setup_ms
-          << " ms)";
-      route.planner = args->planner;
-      route.radius_m = args->radius;
-      route.plan.status = plan::PlanStatus::kBudgetExhausted;
-      route.plan.reason = why.str();
+          << " ms spent on set-up (" << stage << " took " << setup_ms << " ms)";
+      pipeline::Route exhausted;
+      exhausted.planner = args->planner;
+      exhausted.radius_m = args->radius;
+      exhausted.plan.status = plan::PlanStatus::kBudgetExhausted;
+      exhausted.plan.reason = why.str();
+      return exhausted;
+    };
+    std::optional<pipeline::Route> early = setup_exhausted("loading the map");
+    std::optional<map::DistanceField> field;
+    if (!early) {
+      field.emplace(loaded.grid, policy);
+      early = setup_exhausted("loading the map and its distance field");
+    }
+    pipeline::Route route;
+    if (early) {
+      route = std::move(*early);
     } else {
-      options.budget_ms = args->budget_ms - setup_ms;
-      route = pipeline::plan_route(field, start, goal, options);
+      options.budget_ms = args->budget_ms - milliseconds_since(command_started);
+      route = pipeline::plan_route(*field, start, goal, options);
     }
     const plan::PlanResult& result = route.plan;
     const nlohmann::json out = pipeline::to_json(route);
