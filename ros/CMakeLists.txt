@@ -34,7 +34,7 @@ endif()
 # The messages are header-only; one header per package proves it is installed.
 foreach(header std_msgs/String.h geometry_msgs/PoseStamped.h nav_msgs/GetPlan.h
                sensor_msgs/PointCloud2.h trajectory_msgs/MultiDOFJointTrajectory.h
-               visualization_msgs/MarkerArray.h rosgraph_msgs/Clock.h)
+               visualization_msgs/MarkerArray.h rosgraph_msgs/Clock.h tf2_msgs/TFMessage.h)
   string(MAKE_C_IDENTIFIER ${header} header_var)
   find_path(MAVNAV_ROS_${header_var} ${header})
   if(NOT MAVNAV_ROS_${header_var} AND NOT MAVNAV_ROS_PROBLEM)

@@ -21,6 +21,7 @@
   <depend>trajectory_msgs</depend>
   <depend>visualization_msgs</depend>
   <depend>rosgraph_msgs</depend>
+  <depend>tf2_msgs</depend>
   <exec_depend>rosout</exec_depend>
   <exec_depend>roslaunch</exec_depend>
   <exec_depend>rosbag</exec_depend>

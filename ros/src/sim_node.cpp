@@ -10,6 +10,7 @@
 #include <sensor_msgs/Imu.h>
 #include <std_msgs/Float64MultiArray.h>
 #include <std_msgs/String.h>
+#include <tf2_msgs/TFMessage.h>
 #include <trajectory_msgs/MultiDOFJointTrajectory.h>
 #include <visualization_msgs/MarkerArray.h>
 
@@ -64,6 +65,7 @@ class SimNode {
     collision_pub_ = nh.advertise<geometry_msgs::PointStamped>("collision", 100, true);
     events_pub_ = nh.advertise<std_msgs::String>("sensor_events", 100, true);
     vehicle_pub_ = nh.advertise<visualization_msgs::MarkerArray>("vehicle_markers", 10);
+    tf_pub_ = nh.advertise<tf2_msgs::TFMessage>("/tf", 100);
     hubs_ = core_.rotor_hubs_body();
     trajectory_sub_ = nh.subscribe("command/trajectory", 10, &SimNode::on_trajectory, this,
                                    ros::TransportHints().tcpNoDelay());
@@ -187,9 +189,29 @@ class SimNode {
     std_msgs::Float64MultiArray rotors;
     for (const double w : core_.rotor_speeds()) rotors.data.push_back(w);
     rotor_pub_.publish(rotors);
-    if (publications_++ % kVehicleMarkerDivider == 0 && vehicle_pub_.getNumSubscribers() > 0) {
-      vehicle_pub_.publish(vehicle_markers(core_.truth(), now));
+    if (publications_++ % kVehicleMarkerDivider == 0) {
+      if (vehicle_pub_.getNumSubscribers() > 0) {
+        vehicle_pub_.publish(vehicle_markers(core_.truth(), now));
+      }
+      if (tf_pub_.getNumSubscribers() > 0) tf_pub_.publish(transform(core_.truth(), now));
     }
+  }
+
+  // world → base_link from the ground truth (tf2_msgs on /tf, no tf2 library needed), so RViz
+  // can place the odometry display and the vehicle's frame.
+  tf2_msgs::TFMessage transform(const BodySample& truth, const ros::Time& now) const {
+    geometry_msgs::TransformStamped t;
+    t.header.frame_id = s_.frame_id;
+    t.header.stamp = now;
+    t.child_frame_id = "base_link";
+    t.transform.translation = to_vector3(truth.position);
+    t.transform.rotation.w = truth.attitude_wxyz[0];
+    t.transform.rotation.x = truth.attitude_wxyz[1];
+    t.transform.rotation.y = truth.attitude_wxyz[2];
+    t.transform.rotation.z = truth.attitude_wxyz[3];
+    tf2_msgs::TFMessage msg;
+    msg.transforms.push_back(t);
+    return msg;
   }
 
   // The true vehicle for RViz, in the world frame (no TF tree needed): the arms as lines, a disc
@@ -246,7 +268,7 @@ class SimNode {
     return out;
   }
 
-  static constexpr long kVehicleMarkerDivider = 5;  // 20 Hz at the default publish rate
+  static constexpr long kVehicleMarkerDivider = 5;  // markers and /tf: 20 Hz at the default rate
   void on_trajectory(const trajectory_msgs::MultiDOFJointTrajectory::ConstPtr& msg) {
     std::string problem = check_frame(msg->header.frame_id, s_.frame_id, "command/trajectory");
     std::vector<Setpoint> setpoints;
@@ -273,7 +295,7 @@ class SimNode {
   SimCore core_;
   double waiting_for_ = -1.0;  // publication time whose trajectory the clock waits for
   ros::Publisher clock_pub_, odometry_pub_, truth_pub_, imu_pub_, rotor_pub_, collision_pub_,
-      events_pub_, vehicle_pub_;
+      events_pub_, vehicle_pub_, tf_pub_;
   std::vector<Eigen::Vector3d> hubs_;
   long publications_ = 0;
   ros::Subscriber trajectory_sub_, pose_sub_;
