@@ -109,8 +109,8 @@ class PlannerNode {
     const double callback_ms =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - received)
             .count();
-    markers_pub_.publish(
-        route_markers(outcome.waypoints, core_.settings().radius_m, frame_, stamp));
+    markers_pub_.publish(route_markers(outcome.waypoints, core_.settings().radius_m, frame_, stamp,
+                                       outcome.setpoints));
     path_pub_.publish(to_path(outcome.waypoints, frame_, stamp));
     publish_status(PlannerCore::with_number(outcome.status, "callback_ms", callback_ms));
   }

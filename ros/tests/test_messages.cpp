@@ -142,13 +142,18 @@ TEST(RosMessages, PathAndRouteMarkers) {
   EXPECT_NEAR(quaternion_to_yaw(path.poses[0].pose.orientation), 0.0, 1e-12);
   EXPECT_NEAR(quaternion_to_yaw(path.poses[1].pose.orientation), M_PI / 2, 1e-12);
   EXPECT_NEAR(quaternion_to_yaw(path.poses[2].pose.orientation), M_PI / 2, 1e-12);
-  const auto markers = route_markers(waypoints, 0.5, "world", ros::Time(1.0));
-  ASSERT_EQ(markers.markers.size(), 3U);
+  std::vector<Setpoint> trajectory(5);
+  for (int i = 0; i < 5; ++i) trajectory[i].position = {0.5 * i, 0.0, 1.0};
+  const auto markers = route_markers(waypoints, 0.5, "world", ros::Time(1.0), trajectory);
+  ASSERT_EQ(markers.markers.size(), 4U);
   EXPECT_EQ(markers.markers[0].points.size(), 3U);  // line strip
   EXPECT_EQ(markers.markers[1].points.size(), 3U);  // waypoints
   // Tube spheres 0.25 m apart: 8 per 2 m segment, plus the end.
   EXPECT_EQ(markers.markers[2].points.size(), 17U);
   EXPECT_DOUBLE_EQ(markers.markers[2].scale.x, 1.0);
+  ASSERT_EQ(markers.markers[3].points.size(), 5U);  // the trajectory's samples
+  EXPECT_DOUBLE_EQ(markers.markers[3].points[4].x, 2.0);
+  EXPECT_EQ(markers.markers[3].ns, "trajectory");
   const auto cleared = route_markers({}, 0.5, "world", ros::Time(1.0));
   for (const auto& m : cleared.markers) EXPECT_EQ(m.action, visualization_msgs::Marker::DELETE);
 }

@@ -315,14 +315,20 @@ std::vector<Setpoint> from_trajectory(const trajectory_msgs::MultiDOFJointTrajec
 
 visualization_msgs::MarkerArray route_markers(const std::vector<Eigen::Vector3d>& waypoints,
                                               double radius_m, const std::string& frame_id,
-                                              const ros::Time& stamp) {
+                                              const ros::Time& stamp,
+                                              const std::vector<Setpoint>& trajectory) {
   visualization_msgs::MarkerArray array;
   auto path = base_marker("path", visualization_msgs::Marker::LINE_STRIP, frame_id, stamp);
+  auto flown = base_marker("trajectory", visualization_msgs::Marker::LINE_STRIP, frame_id, stamp);
   auto points = base_marker("waypoints", visualization_msgs::Marker::SPHERE_LIST, frame_id, stamp);
   auto tube = base_marker("safety_tube", visualization_msgs::Marker::SPHERE_LIST, frame_id, stamp);
   if (waypoints.size() < 2) {
-    for (auto* m : {&path, &points, &tube}) m->action = visualization_msgs::Marker::DELETE;
+    for (auto* m : {&path, &points, &tube, &flown}) m->action = visualization_msgs::Marker::DELETE;
   } else {
+    flown.scale.x = 0.05;
+    set_colour(flown, 0.2F, 0.4F, 1.0F, 1.0F);
+    for (const Setpoint& s : trajectory) flown.points.push_back(to_point(s.position));
+    if (flown.points.size() < 2) flown.action = visualization_msgs::Marker::DELETE;
     path.scale.x = 0.15;
     set_colour(path, 0.1F, 0.8F, 0.2F, 1.0F);
     points.scale.x = points.scale.y = points.scale.z = 0.25;
@@ -345,7 +351,7 @@ visualization_msgs::MarkerArray route_markers(const std::vector<Eigen::Vector3d>
       }
     }
   }
-  array.markers = {path, points, tube};
+  array.markers = {path, points, tube, flown};
   return array;
 }
 

@@ -69,12 +69,13 @@ namespace mavnav::rosnode {
 [[nodiscard]] std::vector<Setpoint> from_trajectory(
     const trajectory_msgs::MultiDOFJointTrajectory& trajectory, std::string& problem);
 
-// The route for RViz: namespace "path" (line strip), "waypoints" (spheres) and "safety_tube"
-// (translucent spheres of radius `radius_m` at most radius/2 apart along the path). An empty path
-// deletes the three.
+// The route for RViz: namespace "path" (line strip), "waypoints" (spheres), "safety_tube"
+// (translucent spheres of radius `radius_m` at most radius/2 apart along the path) and
+// "trajectory" (a thin line through the sampled positions the controller is sent). An empty path
+// deletes them.
 [[nodiscard]] visualization_msgs::MarkerArray route_markers(
     const std::vector<Eigen::Vector3d>& waypoints, double radius_m, const std::string& frame_id,
-    const ros::Time& stamp);
+    const ros::Time& stamp, const std::vector<Setpoint>& trajectory = {});
 // Voxels as one cube list ("occupied") of cubes `size_m` wide, coloured by height.
 [[nodiscard]] visualization_msgs::MarkerArray voxel_markers(
     const std::vector<Eigen::Vector3d>& centres, double size_m, const std::string& frame_id,
