@@ -1,6 +1,8 @@
 // Any-angle planning against the grid optimum, and the seed report's planner as the baseline, on
 // the same queries in one run: `astar` (26-connected optimum), `astar` + shortcut
-// (path::shortcut), `theta` (Lazy Theta*) and `classic` (the report's greedy walk, ray cast on).
+// (path::shortcut), `theta` (Lazy Theta*), `classic` (the report's greedy walk, ray cast on) and
+// `default` (pipeline::plan_route's default route: astar and theta, both shortcut and tautened, the
+// shorter; its refinement time per path, median and p99, and share of the whole route).
 // Data sets: Moving AI 3D scenarios (r = 0) and random queries on the EuRoC power plant
 // (data/euroc_power_plant_2015.bt, r = 0.5 m; points with centre clearance ≥ r, in the start's
 // component, ≥ 10 m apart). Per data set and planner: successes, mean length relative to astar's
@@ -26,6 +28,7 @@
 #include "mavnav/map/generate.hpp"
 #include "mavnav/map/map_io.hpp"
 #include "mavnav/path/simplify.hpp"
+#include "mavnav/pipeline/route.hpp"
 #include "mavnav/plan/classic.hpp"
 #include "mavnav/plan/grid_search.hpp"
 #include "mavnav/plan/scenario.hpp"
@@ -134,6 +137,12 @@ void BM_Planner(benchmark::State& state, const std::string& set, const std::stri
     search = std::make_unique<mavnav::plan::GridSearch>(field);
   }
   const bool shortcut = planner == "astar+shortcut";
+  const bool route_default = planner == "default";
+  mavnav::pipeline::RefinePlanners refine_planners(field);
+  std::vector<double> refine_ms;
+  std::vector<double> refine_share;
+  double refine_total_ms = 0.0;
+  int from_theta = 0;
   {  // per-radius preparation outside the timing
     PlanRequest warm;
     warm.start = data->queries.front().start;
@@ -158,7 +167,26 @@ void BM_Planner(benchmark::State& state, const std::string& set, const std::stri
       q.radius_m = data->radius_m;
       q.budget.time_ms = std::numeric_limits<double>::infinity();
       const auto t0 = std::chrono::steady_clock::now();
-      PlanResult r = search->plan(q);
+      PlanResult r;
+      if (route_default) {
+        mavnav::pipeline::RouteOptions options;
+        options.radius_m = q.radius_m;
+        options.budget_ms = 1e9;
+        const mavnav::pipeline::Route route = mavnav::pipeline::plan_route(
+            *search, field, q.start, q.goal, options, &refine_planners);
+        const double whole_ms =
+            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
+                .count();
+        r = route.plan;
+        if (route.path) {
+          refine_ms.push_back(route.path->refine_ms);
+          refine_share.push_back(route.path->refine_ms / std::max(whole_ms, 1e-9));
+          refine_total_ms += route.path->refine_ms;
+          from_theta += route.path->refined_from == "theta" ? 1 : 0;
+        }
+      } else {
+        r = search->plan(q);
+      }
       if (shortcut && r.status == PlanStatus::kOk) {
         r.waypoints = mavnav::path::shortcut(r.waypoints, field, q.radius_m);
         r.length_m = mavnav::plan::path_length(r.waypoints);
@@ -190,6 +218,17 @@ void BM_Planner(benchmark::State& state, const std::string& set, const std::stri
   state.counters["violates_r"] = violations;
   state.counters["ms_per_query"] = ms;
   state.counters["expanded_per_query"] = static_cast<double>(expanded) / std::max(1, n);
+  if (route_default && !refine_ms.empty()) {
+    const auto quantile = [](std::vector<double> v, double q) {
+      std::sort(v.begin(), v.end());
+      return v[static_cast<std::size_t>(std::ceil(q * static_cast<double>(v.size()))) - 1];
+    };
+    state.counters["refine_ms_median"] = quantile(refine_ms, 0.5);
+    state.counters["refine_ms_p99"] = quantile(refine_ms, 0.99);
+    state.counters["refine_share_median"] = quantile(refine_share, 0.5);
+    state.counters["refine_share_of_sum"] = refine_total_ms / (seconds * 1e3);
+    state.counters["from_theta"] = from_theta;
+  }
   if (planner == "astar") {
     astar_ms()[set] = ms;
   } else if (astar_ms().count(set) != 0) {
@@ -202,7 +241,7 @@ void BM_Planner(benchmark::State& state, const std::string& set, const std::stri
 int main(int argc, char** argv) {
   for (const std::string set : {"Simple", "Complex", "DA1", "BC1", "euroc"}) {
     for (const std::string planner :
-         {"astar", "astar+shortcut", "theta", "theta-euclid", "classic"}) {
+         {"astar", "astar+shortcut", "theta", "theta-euclid", "classic", "default"}) {
       benchmark::RegisterBenchmark(("anyangle/" + set + "/" + planner).c_str(), BM_Planner, set,
                                    planner)
           ->Iterations(1)

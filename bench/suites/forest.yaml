@@ -8,7 +8,7 @@ repetitions: 1
 planners:
   - astar
   - {planner: astar, simplify: shortcut}
-  - {planner: astar, simplify: taut}
+  - {planner: astar, also_refine: [theta], simplify: taut, label: default}  # pipeline::plan_route's default route
   - jps
   - theta
   - classic

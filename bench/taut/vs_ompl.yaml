@@ -7,7 +7,7 @@ data_root: ../../../shared/data
 unknown: occupied
 repetitions: 1
 planners:
-  - {planner: astar, simplify: taut}
+  - {planner: astar, also_refine: [theta], simplify: taut, label: default}  # pipeline::plan_route's default route
   - {planner: ompl-informedrrtstar, time_ms: 1000, label: informedrrtstar-1s}
   - {planner: ompl-informedrrtstar, time_ms: 10000, label: informedrrtstar-10s}
   - {planner: ompl-bitstar, time_ms: 10000, label: bitstar-10s}

@@ -95,7 +95,25 @@ class Tautener {
             continue;
           }
         }
-        // 3. Cut the corner: replace v by a point on each of its segments, at the same distance d
+        // 3. Slide: the steepest descent of |v − a| + |c − v| without its component into the
+        // obstacle (the field's gradient at v), so that a vertex held on an inflated edge moves
+        // along it — in 3D the shortest path crosses an edge at a point the lattice rarely
+        // offers, and pulling toward a–c only presses the vertex onto the edge.
+        if (const Eigen::Vector3d moved = slide(a, v, c); moved != v) {
+          const double after = (moved - a).norm() + (c - moved).norm();
+          if (before - after >= min_gain_) {
+            p[i] = moved;
+            mark(i - 1);
+            mark(i);
+            mark(i + 1);
+            ++result.moves;
+            ++result.slides;
+            changed = true;
+            ++i;
+            continue;
+          }
+        }
+        // 4. Cut the corner: replace v by a point on each of its segments, at the same distance d
         // from v (a corner around an inflated edge is symmetric), as far as the chord is clear.
         if (static_cast<int>(p.size()) < vertex_cap) {
           const double la = (a - v).norm();
@@ -161,6 +179,48 @@ class Tautener {
   }
 
  private:
+  // v moved along the projected descent direction to the farthest proven point before the
+  // minimum of the (convex) length along that line; v itself when nothing is proven.
+  Eigen::Vector3d slide(const Eigen::Vector3d& a, const Eigen::Vector3d& v,
+                        const Eigen::Vector3d& c) {
+    const double la = (a - v).norm();
+    const double lc = (c - v).norm();
+    if (la == 0.0 || lc == 0.0) return v;
+    Eigen::Vector3d descent = (a - v) / la + (c - v) / lc;
+    Eigen::Vector3d away = field_.gradient(v);
+    if (away.norm() > 0.0) {
+      away.normalize();
+      const double inward = descent.dot(away);
+      if (inward < 0.0) descent -= inward * away;
+    }
+    if (descent.norm() < 1e-9) return v;
+    const Eigen::Vector3d dir = descent.normalized();
+    const auto length_at = [&](double s) {
+      const Eigen::Vector3d q = v + s * dir;
+      return (q - a).norm() + (c - q).norm();
+    };
+    // Golden-section search for the minimum on [0, min(la, lc)]: no tests, only arithmetic.
+    double lo = 0.0;
+    double hi = std::min(la, lc);
+    const double phi = 0.5 * (std::sqrt(5.0) - 1.0);
+    for (int k = 0; k < 40; ++k) {
+      const double m1 = hi - phi * (hi - lo);
+      const double m2 = lo + phi * (hi - lo);
+      if (length_at(m1) <= length_at(m2)) {
+        hi = m2;
+      } else {
+        lo = m1;
+      }
+    }
+    const double best = 0.5 * (lo + hi);
+    if ((la + lc) - length_at(best) < min_gain_) return v;
+    const double t = line_search([&](double f) {
+      const Eigen::Vector3d q = v + f * best * dir;
+      return clear(a, q) && clear(q, c);
+    });
+    return t > 0.0 ? Eigen::Vector3d(v + t * best * dir) : v;
+  }
+
   bool clear(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
     if (evaluations_ >= options_.max_evaluations) {
       exhausted_ = true;

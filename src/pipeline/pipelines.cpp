@@ -70,6 +70,7 @@ MavnavPipeline::MavnavPipeline(const map::DistanceField& field, PipelineOptions 
       options_(std::move(options)),
       planner_(plan::make_planner(options_.planner, field)) {
   if (!planner_) throw Error(ErrorKind::kBadInput, "unknown planner '" + options_.planner + "'");
+  if (options_.planner != "theta") any_angle_ = plan::make_planner("theta", field);
 }
 
 std::optional<sim::Leg> MavnavPipeline::plan_leg(const Eigen::Vector3d& from_estimate,
@@ -100,9 +101,31 @@ std::optional<sim::Leg> MavnavPipeline::plan_leg(const Eigen::Vector3d& from_est
                                       : "";
   // Shortcut at r, then taut at the radius the path was planned with: pulled to r itself, a taut
   // path leaves the trajectory no room and min-snap re-solves for minutes.
-  const path::Path route = path::tauten(path::shortcut(planned.waypoints, field_, radius_m), field_,
-                                        choice.planned_radius_m)
-                               .path;
+  // Refinement is local (never to the other side of an obstacle), so the any-angle search's path,
+  // which may run in another corridor, is refined too at the same planned radius, and the shorter
+  // taut path is flown (as pipeline::plan_route does).
+  const auto refine = [&](const path::Path& planned_path) {
+    return path::tauten(path::shortcut(planned_path, field_, radius_m), field_,
+                        choice.planned_radius_m)
+        .path;
+  };
+  path::Path route = refine(planned.waypoints);
+  if (any_angle_) {
+    plan::PlanRequest seed = request;
+    seed.radius_m = choice.planned_radius_m;
+    if (choice.planned_radius_m > radius_m) {
+      seed.snap_distance_m =
+          std::max(request.snap_distance_m, 2.0 * (choice.planned_radius_m - radius_m));
+    }
+    const plan::PlanResult other = any_angle_->plan(seed);
+    if (other.status == plan::PlanStatus::kOk &&
+        path::verify(other.waypoints, request.start, request.goal, field_, radius_m,
+                     request.snap_distance_m)
+            .empty()) {
+      path::Path candidate = refine(other.waypoints);
+      if (plan::path_length(candidate) < plan::path_length(route)) route = std::move(candidate);
+    }
+  }
   traj::TrajectoryOptions t;
   t.max_speed_m_s = options_.max_speed_m_s;
   t.max_acceleration_m_s2 = options_.max_acceleration_m_s2;

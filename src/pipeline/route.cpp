@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <stdexcept>
 #include <vector>
 
@@ -50,6 +51,11 @@ void validate(const RouteOptions& options) {
   if (!std::isfinite(options.push_max_lengthening) || options.push_max_lengthening < 0.0) {
     throw Error(ErrorKind::kBadInput, "push-max-lengthen: must be a finite number >= 0");
   }
+  for (const std::string& name : options.also_refine) {
+    if (std::find(names.begin(), names.end(), name) == names.end()) {
+      throw Error(ErrorKind::kBadInput, "also-refine: unknown planner '" + name + "'");
+    }
+  }
   require_positive(options.budget_ms, "budget-ms");
   if (!std::isfinite(options.snap_m) || options.snap_m < 0.0) {
     throw Error(ErrorKind::kBadInput, "snap: must be a finite number >= 0");
@@ -69,9 +75,49 @@ Route plan_route(const map::DistanceField& field, const Eigen::Vector3d& start,
   return plan_route(*planner, field, start, goal, options);
 }
 
+plan::Planner& RefinePlanners::get(const std::string& name) {
+  std::unique_ptr<plan::Planner>& kept = planners_[name];
+  if (!kept) {
+    kept = plan::make_planner(name, field_);
+    if (!kept) throw Error(ErrorKind::kBadInput, "also-refine: unknown planner '" + name + "'");
+  }
+  return *kept;
+}
+
+namespace {
+
+// A seed search at the radius the main search planned with: a roomier radius than the request's
+// is planned as plan_with_preferred_clearance plans it (ends snapped into the roomy space, the
+// joining legs verified at the request's radius), so every candidate has the same room.
+plan::PlanResult plan_seed_at(plan::Planner& planner, const map::DistanceField& field,
+                              const plan::PlanRequest& request, double planned_radius_m) {
+  if (planned_radius_m <= request.radius_m) return planner.plan(request);
+  plan::PlanRequest roomy = request;
+  const double extra = planned_radius_m - request.radius_m;
+  roomy.radius_m = planned_radius_m;
+  roomy.snap_distance_m = std::max(request.snap_distance_m, 2.0 * extra);
+  plan::PlanResult r = planner.plan(roomy);
+  if (r.status == plan::PlanStatus::kOk &&
+      !path::verify(r.waypoints, request.start, request.goal, field, request.radius_m,
+                    request.snap_distance_m)
+           .empty()) {
+    r.status = plan::PlanStatus::kNoPath;
+    r.reason = "the roomy path's end legs do not keep the radius";
+    r.waypoints.clear();
+  }
+  return r;
+}
+
+double elapsed_ms(std::chrono::steady_clock::time_point since) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - since)
+      .count();
+}
+
+}  // namespace
+
 Route plan_route(plan::Planner& planner, const map::DistanceField& field,
                  const Eigen::Vector3d& start, const Eigen::Vector3d& goal,
-                 const RouteOptions& options) {
+                 const RouteOptions& options, RefinePlanners* refine_planners) {
   validate(options);
   Route route;
   route.planner = options.planner;
@@ -89,20 +135,85 @@ Route plan_route(plan::Planner& planner, const map::DistanceField& field,
   request.budget.max_expansions = options.max_expansions;
   request.snap_distance_m = options.snap_m;
   request.seed = options.seed;
+  const auto searches_started = std::chrono::steady_clock::now();
   // With a trajectory to fit, prefer a path with room for its rounded corners.
   double planned_radius = options.radius_m;
-  route.plan = options.trajectory
-                   ? plan_with_preferred_clearance(planner, field, request, options.prefer_extra_m,
-                                                   &planned_radius)
-                   : planner.plan(request);
-  plan::PlanResult& result = route.plan;
-  if (result.status != plan::PlanStatus::kOk) return route;
+  std::vector<plan::PlanResult> answers;
+  std::vector<std::string> names{options.planner};
+  answers.push_back(options.trajectory
+                        ? plan_with_preferred_clearance(planner, field, request,
+                                                        options.prefer_extra_m, &planned_radius)
+                        : planner.plan(request));
+  if (options.simplification == path::Simplification::kTaut) {
+    std::optional<RefinePlanners> own;
+    for (const std::string& name : options.also_refine) {
+      if (std::find(names.begin(), names.end(), name) != names.end()) continue;
+      names.push_back(name);
+      plan::PlanRequest seed_request = request;
+      seed_request.budget.time_ms = options.budget_ms - elapsed_ms(searches_started);
+      if (seed_request.budget.time_ms <= 0.0) {
+        plan::PlanResult none;
+        none.status = plan::PlanStatus::kBudgetExhausted;
+        none.reason = "no time left of the route's budget";
+        answers.push_back(std::move(none));
+        continue;
+      }
+      if (refine_planners == nullptr) refine_planners = &own.emplace(field);
+      plan::Planner& seed_planner = refine_planners->get(name);
+      if (answers.front().status == plan::PlanStatus::kOk) {
+        answers.push_back(plan_seed_at(seed_planner, field, seed_request, planned_radius));
+      } else {
+        // The main search failed: this seed may answer alone, with the same radius preference.
+        double seed_radius = options.radius_m;
+        answers.push_back(options.trajectory
+                              ? plan_with_preferred_clearance(seed_planner, field, seed_request,
+                                                              options.prefer_extra_m, &seed_radius)
+                              : seed_planner.plan(seed_request));
+        if (answers.back().status == plan::PlanStatus::kOk) planned_radius = seed_radius;
+      }
+    }
+  }
 
   const auto start_time = std::chrono::steady_clock::now();
-  const path::PathMetrics raw = path::measure(result.waypoints, field);
-  result.waypoints =
-      path::simplify(result.waypoints, options.simplification, field, planned_radius);
   PathReport report;
+  // Refine every answer; the shortest wins (the first on a tie: the main planner's).
+  std::size_t best = answers.size();
+  std::vector<Eigen::Vector3d> best_raw;
+  for (std::size_t k = 0; k < answers.size(); ++k) {
+    plan::PlanResult& a = answers[k];
+    PathReport::Seed seed;
+    seed.planner = names[k];
+    seed.status = a.status;
+    seed.plan_ms = a.stats.plan_ms;
+    seed.expanded = a.stats.expanded;
+    if (a.status == plan::PlanStatus::kOk) {
+      seed.raw_length_m = plan::path_length(a.waypoints);
+      std::vector<Eigen::Vector3d> raw = a.waypoints;
+      a.waypoints = path::simplify(a.waypoints, options.simplification, field, planned_radius);
+      seed.refined_length_m = plan::path_length(a.waypoints);
+      if (best == answers.size() || seed.refined_length_m < report.seeds[best].refined_length_m) {
+        best = k;
+        best_raw = std::move(raw);
+      }
+    }
+    report.seeds.push_back(seed);
+  }
+  report.refine_ms = elapsed_ms(start_time);
+  if (best == answers.size()) {
+    route.plan = std::move(answers.front());  // the main planner's failure and reason
+    return route;
+  }
+  route.plan = std::move(answers[best]);
+  report.refined_from = names[best];
+  // The searches' cost, all of them.
+  route.plan.stats.expanded = 0;
+  route.plan.stats.plan_ms = 0.0;
+  for (const PathReport::Seed& s : report.seeds) {
+    route.plan.stats.expanded += s.expanded;
+    route.plan.stats.plan_ms += s.plan_ms;
+  }
+  plan::PlanResult& result = route.plan;
+  const path::PathMetrics raw = path::measure(best_raw, field);
   if (options.push_away_m > 0.0) {
     path::PushAwayOptions push;
     push.preferred_clearance_m = options.push_away_m;
@@ -122,9 +233,7 @@ Route plan_route(plan::Planner& planner, const map::DistanceField& field,
   result.min_clearance_m = simplified.min_clearance_m;
   report.raw_length_m = raw.length_m;
   report.raw_waypoints = raw.waypoints;
-  report.simplify_ms =
-      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start_time)
-          .count();
+  report.simplify_ms = elapsed_ms(start_time);
   report.mean_clearance_m = simplified.mean_clearance_m;
   report.total_turn_rad = simplified.total_turn_rad;
   report.waypoint_count = simplified.waypoints;
@@ -159,12 +268,27 @@ nlohmann::json to_json(const Route& route) {
     const PathReport& p = *route.path;
     out["path"] = {{"simplify", path::to_string(route.simplification)},
                    {"simplify_ms", p.simplify_ms},
+                   {"refine_ms", p.refine_ms},
                    {"raw_length_m", p.raw_length_m},
                    {"raw_waypoints", p.raw_waypoints},
                    {"mean_clearance_m", route_number(p.mean_clearance_m)},
                    {"total_turn_rad", p.total_turn_rad},
                    {"waypoint_count", p.waypoint_count},
-                   {"planned_radius_m", p.planned_radius_m}};
+                   {"planned_radius_m", p.planned_radius_m},
+                   {"refined_from", p.refined_from}};
+    nlohmann::json seeds = nlohmann::json::array();
+    for (const PathReport::Seed& s : p.seeds) {
+      nlohmann::json seed = {{"planner", s.planner},
+                             {"status", plan::to_string(s.status)},
+                             {"plan_ms", s.plan_ms},
+                             {"expanded", s.expanded}};
+      if (s.status == plan::PlanStatus::kOk) {
+        seed["raw_length_m"] = s.raw_length_m;
+        seed["refined_length_m"] = s.refined_length_m;
+      }
+      seeds.push_back(std::move(seed));
+    }
+    out["path"]["seeds"] = std::move(seeds);
     if (route.push_away_m > 0.0) {
       out["path"]["push_away"] = {{"preferred_clearance_m", route.push_away_m},
                                   {"max_lengthening", route.push_max_lengthening},

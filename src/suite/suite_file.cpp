@@ -204,7 +204,8 @@ class Parser {
     }
     if (!node.IsMap()) fail(where, "expected a planner name or a mapping");
     check_keys(node, where,
-               {"planner", "label", "params", "time_ms", "max_expansions", "simplify", "optional"});
+               {"planner", "label", "params", "time_ms", "max_expansions", "simplify",
+                "also_refine", "optional"});
     if (!node["planner"]) fail(where, "missing key 'planner'");
     spec.name = text_of(node["planner"], where + ".planner");
     if (node["time_ms"]) spec.budget.time_ms = positive(node["time_ms"], where + ".time_ms");
@@ -218,6 +219,18 @@ class Parser {
         fail(where + ".simplify", "expected none, collinear, shortcut or taut, got '" + s + "'");
       }
     }
+    if (const YAML::Node also = node["also_refine"]) {
+      if (!also.IsSequence()) fail(where + ".also_refine", "expected a list of planner names");
+      const std::vector<std::string> known = plan::planner_names();
+      for (std::size_t k = 0; k < also.size(); ++k) {
+        const std::string name =
+            text_of(also[k], where + ".also_refine[" + std::to_string(k) + "]");
+        if (std::find(known.begin(), known.end(), name) == known.end()) {
+          fail(where + ".also_refine", "unknown planner '" + name + "'");
+        }
+        spec.also_refine.push_back(name);
+      }
+    }
     if (node["optional"]) spec.optional = boolean(node["optional"], where + ".optional");
     if (const YAML::Node params = node["params"]) {
       if (!params.IsMap()) fail(where + ".params", "expected a mapping of name: number");
@@ -227,6 +240,7 @@ class Parser {
       }
     }
     spec.label = spec.name;
+    for (const std::string& name : spec.also_refine) spec.label += "|" + name;
     if (spec.simplify != path::Simplification::kNone) {
       spec.label += std::string("+") + path::to_string(spec.simplify);
     }

@@ -183,6 +183,70 @@ TEST(Taut, ThreadsAWallWithAHole) {
               polyline_length_of(input), length, optimum, inflated, taut.path.size());
 }
 
+// One side of a wrap in a cross-section: from P to the circle of radius r about the convex corner
+// C (tangent), then the arc to where the path runs level (w = C.w + r) over the top face.
+double side_to_level(Eigen::Vector2d p, Eigen::Vector2d c, double r) {
+  const double d = (c - p).norm();
+  const double turn = std::atan2(c.y() - p.y(), std::abs(c.x() - p.x())) + std::asin(r / d);
+  return std::sqrt(d * d - r * r) + r * turn;
+}
+
+// A genuinely 3D reference: a ridge (x ∈ [2.5, 3.5], z ∈ [0, 1.5]) across the whole width of a
+// closed room, start and goal on either side at different heights and 1.7 m apart along the
+// ridge. The obstacle is a prism along y, so the shortest path at radius r projects onto the xz
+// cross-section as the 2D shortest path over the two top edges (tangent, arc, 1 m level run, arc,
+// tangent: length L) and, unrolled (planes and cylinders along y are developable), is a straight
+// line: L* = √(L² + Δy²). Any other path projects to a path at least L long. The input is the
+// A* + shortcut path of the same query; taut must land between L*(r) and L*(r + √3/2 voxel) + 5 mm
+// (off the lattice the field's bound is up to half a voxel diagonal below the true clearance).
+TEST(Taut, CrossesARidgeAtTheUnrolledShortestLength) {
+  const double res = 0.1;
+  map::VoxelGrid grid(Index3(60, 30, 30), res, Eigen::Vector3d::Zero(), map::VoxelState::kFree);
+  for (int z = 0; z < 15; ++z)
+    for (int y = 0; y < 30; ++y)
+      for (int x = 25; x < 35; ++x) grid.set_state(Index3(x, y, z), map::VoxelState::kOccupied);
+  const map::DistanceField field(grid, map::UnknownPolicy::kOccupied);
+  const Eigen::Vector3d s(1.05, 0.65, 0.55);
+  const Eigen::Vector3d g(4.95, 2.35, 0.95);
+  auto planner = plan::make_planner("astar", field);
+  for (const double r : {0.0, 0.3}) {
+    plan::PlanRequest request;
+    request.start = s;
+    request.goal = g;
+    request.radius_m = r;
+    const plan::PlanResult planned = planner->plan(request);
+    ASSERT_EQ(planned.status, plan::PlanStatus::kOk) << planned.reason;
+    const Path input = shortcut(planned.waypoints, field, r);
+    TautOptions options;
+    options.max_evaluations = 200'000;
+    const TautResult taut = tauten(input, field, r, options);
+    EXPECT_EQ(verify(taut.path, s, g, field, r), "");
+    const double length = polyline_length_of(taut.path);
+    EXPECT_LE(length, polyline_length_of(input));
+    const auto optimum_at = [&](double radius) {
+      const double level = side_to_level({s.x(), s.z()}, {2.5, 1.5}, radius) + 1.0 +
+                           side_to_level({g.x(), g.z()}, {3.5, 1.5}, radius);
+      return std::hypot(level, g.y() - s.y());
+    };
+    const double optimum = optimum_at(r);
+    const double inflated = optimum_at(r + std::sqrt(0.75) * res);
+    EXPECT_GE(length, optimum - 1e-9) << "r " << r;
+    EXPECT_LE(length, inflated + 0.005) << "r " << r;
+    const double brute = brute_min_clearance(grid, taut.path);
+    if (r > 0.0) {
+      EXPECT_GE(brute, r - 1e-9);
+    } else {
+      EXPECT_GT(brute, 0.0);
+    }
+    EXPECT_EQ(tauten(input, field, r, options).path, taut.path) << "not deterministic";
+    std::printf(
+        "ridge r %.1f: A*+shortcut %.4f taut %.4f optimum %.4f (inflated %.4f), %zu "
+        "vertices, %lld evaluations\n",
+        r, polyline_length_of(input), length, optimum, inflated, taut.path.size(),
+        static_cast<long long>(taut.evaluations));
+  }
+}
+
 // Small random maps, A* + shortcut paths at several radii: tauten never lengthens them, keeps the
 // endpoints, is bit-identical on a second run, and every dense sample keeps the radius against a
 // brute-force distance to every blocked voxel.

@@ -8,8 +8,12 @@
 #include <nlohmann/json.hpp>
 
 #include "mavnav/core/error.hpp"
+#include "mavnav/core/random.hpp"
 #include "mavnav/map/distance_field.hpp"
+#include "mavnav/path/simplify.hpp"
 #include "mavnav/pipeline/route.hpp"
+#include "mavnav/plan/planner.hpp"
+#include "test_support.hpp"
 
 namespace mavnav::pipeline {
 namespace {
@@ -140,6 +144,92 @@ TEST(Route, JsonHasThePlanDocumentsFields) {
   const nlohmann::json b = to_json(blocked);
   EXPECT_FALSE(b.at("reason").get<std::string>().empty());
   EXPECT_FALSE(b.contains("path"));
+}
+
+// The default route refines the A* path and theta's, and reports the shorter: on random maps it
+// is never longer than A* + shortcut nor than theta's own path (both computed here, apart from
+// the route), keeps the radius by verify, and names the seed it took.
+TEST(Route, DefaultIsNoLongerThanAStarShortcutOrTheta) {
+  int checked = 0;
+  int from_theta = 0;
+  for (int seed = 1; seed <= 4; ++seed) {
+    const map::VoxelGrid grid = test::random_grid(map::Index3(20, 20, 8), 0.15, 0.0,
+                                                  static_cast<std::uint64_t>(seed), 0.25);
+    const map::DistanceField field(grid, map::UnknownPolicy::kOccupied);
+    auto astar = plan::make_planner("astar", field);
+    auto theta = plan::make_planner("theta", field);
+    RefinePlanners kept(field);
+    SplitMix64 rng(static_cast<std::uint64_t>(40 + seed));
+    const Eigen::Vector3d lo = grid.bounds_min();
+    const Eigen::Vector3d hi = grid.bounds_max();
+    for (int q = 0; q < 8; ++q) {
+      RouteOptions options;
+      options.radius_m = q % 2 == 0 ? 0.0 : 0.3;
+      const auto free_point = [&] {
+        Eigen::Vector3d p;
+        do {
+          p = {rng.uniform(lo.x(), hi.x()), rng.uniform(lo.y(), hi.y()),
+               rng.uniform(lo.z(), hi.z())};
+        } while (field.clearance(p) <= options.radius_m + 0.05);
+        return p;
+      };
+      const Eigen::Vector3d start = free_point();
+      const Eigen::Vector3d goal = free_point();
+      plan::PlanRequest request;
+      request.start = start;
+      request.goal = goal;
+      request.radius_m = options.radius_m;
+      const plan::PlanResult a = astar->plan(request);
+      const plan::PlanResult t = theta->plan(request);
+      const Route route = plan_route(*astar, field, start, goal, options, &kept);
+      if (a.status != plan::PlanStatus::kOk) {
+        EXPECT_EQ(route.ok(), t.status == plan::PlanStatus::kOk);
+        continue;
+      }
+      ASSERT_TRUE(route.ok()) << route.plan.reason;
+      ASSERT_TRUE(route.path.has_value());
+      const double length = plan::path_length(route.plan.waypoints);
+      const double shortcut_length =
+          plan::path_length(path::shortcut(a.waypoints, field, options.radius_m));
+      EXPECT_LE(length, shortcut_length + 1e-9) << "map " << seed << " query " << q;
+      if (t.status == plan::PlanStatus::kOk) {
+        EXPECT_LE(length, plan::path_length(t.waypoints) + 1e-9)
+            << "map " << seed << " query " << q;
+      }
+      EXPECT_EQ(path::verify(route.plan.waypoints, start, goal, field, options.radius_m), "");
+      ASSERT_EQ(route.path->seeds.size(), 2U);
+      EXPECT_EQ(route.path->seeds[0].planner, "astar");
+      EXPECT_EQ(route.path->seeds[1].planner, "theta");
+      EXPECT_TRUE(route.path->refined_from == "astar" || route.path->refined_from == "theta");
+      from_theta += route.path->refined_from == "theta" ? 1 : 0;
+      // The same query again (fresh refine planners) gives the same route.
+      EXPECT_EQ(plan_route(*astar, field, start, goal, options).plan.waypoints,
+                route.plan.waypoints);
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 16);
+  std::printf("default route: %d queries, %d refined from theta's path\n", checked, from_theta);
+}
+
+TEST(Route, AlsoRefineCanBeSwitchedOffAndNamesUnknownPlanners) {
+  const map::VoxelGrid grid = walled_box();
+  const map::DistanceField field(grid, map::UnknownPolicy::kOccupied);
+  RouteOptions options;
+  options.also_refine.clear();
+  const Route alone = plan_route(field, {1, 3, 1}, {8, 3, 1}, options);
+  ASSERT_TRUE(alone.ok());
+  ASSERT_EQ(alone.path->seeds.size(), 1U);
+  EXPECT_EQ(alone.path->refined_from, "astar");
+  EXPECT_EQ(to_json(alone)["path"]["refined_from"], "astar");
+  options.also_refine = {"no-such-planner"};
+  try {
+    (void)plan_route(field, {1, 3, 1}, {8, 3, 1}, options);
+    ADD_FAILURE() << "an unknown also-refine planner was accepted";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), ErrorKind::kBadInput);
+    EXPECT_NE(std::string(e.what()).find("also-refine"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

@@ -41,7 +41,8 @@ struct TautResult {
   Path path;
   int passes = 0;
   std::int64_t evaluations = 0;   // segment tests made
-  int moves = 0;                  // vertices moved toward their neighbours' line (or slid)
+  int moves = 0;                  // vertices moved (toward their neighbours' line, or slid)
+  int slides = 0;                 // of which moved along the obstacle's surface
   int cuts = 0;                   // corners cut (one vertex replaced by two)
   int removed = 0;                // vertices dropped because their neighbours see each other
   bool budget_exhausted = false;  // stopped by max_evaluations (the path is still valid)

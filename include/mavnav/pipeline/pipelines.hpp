@@ -117,6 +117,8 @@ class MavnavPipeline : public sim::LegPlanner {
   const map::DistanceField& field_;
   PipelineOptions options_;
   std::unique_ptr<plan::Planner> planner_;
+  // A second seed of the taut refinement (theta, unless `planner` is theta): see plan_leg.
+  std::unique_ptr<plan::Planner> any_angle_;
   std::string last_outcome_;
 };
 

@@ -4,6 +4,12 @@
 // RouteOptions, calls plan_route and prints or publishes to_json(route); it never restates the
 // chain.
 //
+// With taut refinement (the default) the route is the shortest proven path of several searches:
+// the planner's path and the path of each `also_refine` planner (default: the any-angle `theta`)
+// are each shortcut and pulled taut, and the shortest wins. Refinement is local — it never moves
+// a path to the other side of an obstacle — so a second seed in another corridor is what makes
+// the answer no longer than either search's own path (astar + shortcut, theta).
+//
 // Frames and units: the world frame of the map, metres, seconds. A route reported ok has been
 // verified start to goal at `radius_m` by path::verify, whatever the planner or the snapping did.
 #pragma once
@@ -11,9 +17,12 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <limits>
+#include <map>
+#include <memory>
 #include <nlohmann/json_fwd.hpp>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "mavnav/core/vehicle.hpp"
 #include "mavnav/map/distance_field.hpp"
@@ -33,6 +42,10 @@ struct RouteOptions {
   double snap_m = 0.0;  // a blocked start/goal may be moved this far to traversable space
   std::uint64_t seed = 1;
   path::Simplification simplification = path::Simplification::kTaut;
+  // With kTaut: further planners answering the same query (the budget the first search left),
+  // their paths refined too; the shortest proven path is the route. A name equal to `planner`
+  // is skipped; empty: the planner's path alone.
+  std::vector<std::string> also_refine = {"theta"};
   double push_away_m = 0.0;  // preferred clearance of path::push_away; 0: off
   double push_max_lengthening = path::PushAwayOptions{}.max_lengthening;
   bool trajectory = false;
@@ -47,13 +60,27 @@ struct RouteOptions {
 struct PathReport {
   double raw_length_m = 0.0;
   int raw_waypoints = 0;
-  double simplify_ms = 0.0;
+  double simplify_ms = 0.0;  // all post-processing: refine, push away, verify, measure
+  double refine_ms = 0.0;    // of which the simplification (shortcut + taut) of every seed
   double mean_clearance_m = 0.0;
   double total_turn_rad = 0.0;
   int waypoint_count = 0;
   double planned_radius_m =
       0.0;  // radius the planner was asked for (radius + prefer_extra or radius)
   int push_moves = 0;
+  // The planner whose refined path is the route (the planner, or one of also_refine).
+  std::string refined_from;
+  // Every search that seeded the refinement, in order (the planner first): its status and, when
+  // ok, its raw and refined lengths.
+  struct Seed {
+    std::string planner;
+    plan::PlanStatus status = plan::PlanStatus::kInvalidQuery;
+    double plan_ms = 0.0;
+    std::int64_t expanded = 0;
+    double raw_length_m = 0.0;
+    double refined_length_m = 0.0;
+  };
+  std::vector<Seed> seeds;
 };
 
 struct Route {
@@ -69,16 +96,31 @@ struct Route {
   [[nodiscard]] bool ok() const;
 };
 
+// The also_refine planners of many queries on one map, made on first use and kept (their search
+// workspaces and per-radius preparation are reused, as for the main planner).
+class RefinePlanners {
+ public:
+  // `field` must outlive this.
+  explicit RefinePlanners(const map::DistanceField& field) : field_(field) {}
+  plan::Planner& get(const std::string& name);
+
+ private:
+  const map::DistanceField& field_;
+  std::map<std::string, std::unique_ptr<plan::Planner>> planners_;
+};
+
 // Checks the options (throws mavnav::Error(kBadInput) naming the option), makes the planner with
 // plan::make_planner and answers the query.
 Route plan_route(const map::DistanceField& field, const Eigen::Vector3d& start,
                  const Eigen::Vector3d& goal, const RouteOptions& options);
 
 // The same with a planner made by plan::make_planner(options.planner, field, options.params) and
-// kept by the caller, so that many queries on one map reuse its workspace.
+// kept by the caller, so that many queries on one map reuse its workspace; `refine_planners`
+// (optional, over the same field) keeps the also_refine planners too — without it they are made
+// for this query alone.
 Route plan_route(plan::Planner& planner, const map::DistanceField& field,
                  const Eigen::Vector3d& start, const Eigen::Vector3d& goal,
-                 const RouteOptions& options);
+                 const RouteOptions& options, RefinePlanners* refine_planners = nullptr);
 
 // Throws mavnav::Error(kBadInput) naming the first option out of range.
 void validate(const RouteOptions& options);

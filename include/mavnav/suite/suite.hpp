@@ -38,6 +38,10 @@ struct PlannerSpec {
   plan::PlannerParams params;
   plan::Budget budget;
   path::Simplification simplify = path::Simplification::kNone;  // applied to the planner's path
+  // Further planners on the same query, their paths simplified too; the shortest is the answer
+  // (pipeline::plan_route's default route: astar, also_refine theta, taut). Expansions are summed,
+  // the time is the whole, and each later search gets the time budget the earlier ones left.
+  std::vector<std::string> also_refine;
   bool optional = false;  // absent from this build: left out with a note instead of an error
 };
 
