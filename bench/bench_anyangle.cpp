@@ -9,7 +9,8 @@
 // on the queries both solved, mean and worst min clearance, paths that violate r, ms per query.
 //
 //   mavnav_bench_anyangle [--benchmark_filter=euroc]   (MAVNAV_BENCH_EVERY=n: Moving AI sampling,
-//                                                        MAVNAV_BENCH_QUERIES=n: power plant)
+//                                                        MAVNAV_BENCH_QUERIES=n: power plant,
+//                                                        MAVNAV_DATA=dir: the shared data)
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -56,6 +57,13 @@ struct DataSet {
 
 using mavnav::bench::env_int;
 
+// ../shared/data next to the checkout, or MAVNAV_DATA (a worktree's shared data lies elsewhere).
+std::filesystem::path shared_data_dir() {
+  const char* dir = std::getenv("MAVNAV_DATA");
+  return dir != nullptr && *dir != '\0' ? std::filesystem::path(dir)
+                                        : std::filesystem::path(MAVNAV_SHARED_DATA_DIR);
+}
+
 // One data set in memory at a time (BC1 with four planners' workspaces needs a few GB).
 DataSet* load_cached(const std::string& name) {
   static std::unique_ptr<DataSet> loaded;
@@ -67,8 +75,7 @@ DataSet* load_cached(const std::string& name) {
     std::filesystem::path path =
         std::filesystem::path(MAVNAV_SOURCE_DIR) / "data" / "euroc_power_plant_2015.bt";
     if (!std::filesystem::exists(path)) {
-      path =
-          std::filesystem::path(MAVNAV_SHARED_DATA_DIR) / "octomaps" / "euroc_power_plant_2015.bt";
+      path = shared_data_dir() / "octomaps" / "euroc_power_plant_2015.bt";
     }
     if (!std::filesystem::exists(path)) return nullptr;
     data->radius_m = 0.5;
@@ -81,8 +88,7 @@ DataSet* load_cached(const std::string& name) {
       data->queries.push_back({start, goal});
     }
   } else {
-    const std::filesystem::path path =
-        std::filesystem::path(MAVNAV_SHARED_DATA_DIR) / "movingai3d" / (name + ".3dmap.3dscen");
+    const std::filesystem::path path = shared_data_dir() / "movingai3d" / (name + ".3dmap.3dscen");
     if (!std::filesystem::exists(path)) return nullptr;
     const mavnav::plan::ScenarioFile file = mavnav::plan::load_movingai_scenarios(path);
     data->grid =

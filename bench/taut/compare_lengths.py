@@ -1,11 +1,11 @@
-# Per query: the length of one planner (default astar+taut) against others (ok and verified answers).
+# Per query: the length of one planner (default: the `default` route) against others (ok and verified answers).
 # python3 bench/taut/compare_lengths.py RUN.csv [BASE] [OTHER,OTHER]
 import csv, sys, statistics as st, collections
 rows = list(csv.DictReader(open(sys.argv[1])))
 by = collections.defaultdict(dict)
 for r in rows:
     by[(r['map'], int(r['query']))][r['planner']] = r
-base = sys.argv[2] if len(sys.argv) > 2 else 'astar+taut'
+base = sys.argv[2] if len(sys.argv) > 2 else 'default'
 others = sys.argv[3].split(',') if len(sys.argv) > 3 else ['astar+shortcut', 'theta']
 permap = collections.defaultdict(lambda: collections.defaultdict(list))
 worse = []

@@ -14,7 +14,7 @@ for r in csv.DictReader(open('build/taut-bench/movingai3d.csv')):
     rat[(r['map'], r['planner'])].append(L / opt[k])
 print('| map | planner | n | median | min | max |')
 for (m, p), v in rat.items():
-    if p in ('astar', 'astar+taut', 'theta', 'astar+shortcut'):
+    if p in ('astar', 'astar+taut', 'default', 'theta', 'astar+shortcut'):
         print(f'| {m} | {p} | {len(v)} | {st.median(v):.3f} | {min(v):.3f} | {max(v):.3f} |')
 allv = collections.defaultdict(list)
 for (m, p), v in rat.items(): allv[p] += v

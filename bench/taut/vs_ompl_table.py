@@ -1,11 +1,14 @@
-# Joins build/taut-bench/vs_ompl_taut.csv (astar+taut) with the OMPL rows of build/taut-bench/vs_ompl.csv.
-import csv, statistics as st, collections
+# Per map: the default route (label `default`, or BASE) against the OMPL rows of the same run.
+# python3 bench/taut/vs_ompl_table.py build/taut-bench/vs_ompl.csv [BASE]
+import csv, statistics as st, collections, sys
+rows = list(csv.DictReader(open(sys.argv[1] if len(sys.argv) > 1 else 'build/taut-bench/vs_ompl.csv')))
+base = sys.argv[2] if len(sys.argv) > 2 else 'default'
 t = {}
-for r in csv.DictReader(open('build/taut-bench/vs_ompl_taut.csv')):
-    if r['status']=='ok' and r['verified']=='1': t[(r['map'],r['query'])] = r
+for r in rows:
+    if r['planner']==base and r['status']=='ok' and r['verified']=='1': t[(r['map'],r['query'])] = r
 o = collections.defaultdict(dict)
-for r in csv.DictReader(open('build/taut-bench/vs_ompl.csv')):
-    if r['planner']!='astar+taut' and r['status']=='ok' and r['verified']=='1': o[r['planner']][(r['map'],r['query'])] = r
+for r in rows:
+    if r['planner']!=base and r['status']=='ok' and r['verified']=='1': o[r['planner']][(r['map'],r['query'])] = r
 maps = []
 for k in t:
     if k[0] not in maps: maps.append(k[0])
@@ -24,4 +27,4 @@ for m in maps:
         cells.append(f'{st.median(lr):.3f} ({len(lr)})' if lr else '– (0)'); cells.append(f'{st.median(tr):.2g}' if tr else '–')
     print(f'| {m} | ' + ' | '.join(cells) + ' |')
 print('| all | ' + ' | '.join(f'{st.median(allr[p]):.3f} ({len(allr[p])}) | {st.median(allt[p]):.2g}' for p in planners) + ' |')
-for p in planners: print(p, 'taut longer on', sum(1 for x in allr[p] if x>1+1e-9), 'of', len(allr[p]), 'max', max(allr[p]))
+for p in planners: print(p, base, 'longer on', sum(1 for x in allr[p] if x>1+1e-9), 'of', len(allr[p]), 'max', max(allr[p]) if allr[p] else '-', 'time ratio max', max(allt[p]) if allt[p] else '-')
