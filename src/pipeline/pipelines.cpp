@@ -110,7 +110,7 @@ std::optional<sim::Leg> MavnavPipeline::plan_leg(const Eigen::Vector3d& from_est
         .path;
   };
   path::Path route = refine(planned.waypoints);
-  if (any_angle_) {
+  if (any_angle_ && route.size() > 2) {  // a straight leg is already the shortest
     plan::PlanRequest seed = request;
     seed.radius_m = choice.planned_radius_m;
     if (choice.planned_radius_m > radius_m) {

@@ -144,7 +144,13 @@ Route plan_route(plan::Planner& planner, const map::DistanceField& field,
                         ? plan_with_preferred_clearance(planner, field, request,
                                                         options.prefer_extra_m, &planned_radius)
                         : planner.plan(request));
-  if (options.simplification == path::Simplification::kTaut) {
+  // Seeds refine an answer, they do not replace a failed one: a planner that finds nothing (or
+  // a path it must refuse) is reported as such. When the start sees the goal, shortcutting the
+  // main path gives the straight segment: nothing is shorter, so no further search is run.
+  const bool refine_seeds = options.simplification == path::Simplification::kTaut &&
+                            answers.front().status == plan::PlanStatus::kOk &&
+                            !field.segment_clear(start, goal, planned_radius);
+  if (refine_seeds) {
     std::optional<RefinePlanners> own;
     for (const std::string& name : options.also_refine) {
       if (std::find(names.begin(), names.end(), name) != names.end()) continue;
@@ -159,18 +165,8 @@ Route plan_route(plan::Planner& planner, const map::DistanceField& field,
         continue;
       }
       if (refine_planners == nullptr) refine_planners = &own.emplace(field);
-      plan::Planner& seed_planner = refine_planners->get(name);
-      if (answers.front().status == plan::PlanStatus::kOk) {
-        answers.push_back(plan_seed_at(seed_planner, field, seed_request, planned_radius));
-      } else {
-        // The main search failed: this seed may answer alone, with the same radius preference.
-        double seed_radius = options.radius_m;
-        answers.push_back(options.trajectory
-                              ? plan_with_preferred_clearance(seed_planner, field, seed_request,
-                                                              options.prefer_extra_m, &seed_radius)
-                              : seed_planner.plan(seed_request));
-        if (answers.back().status == plan::PlanStatus::kOk) planned_radius = seed_radius;
-      }
+      answers.push_back(
+          plan_seed_at(refine_planners->get(name), field, seed_request, planned_radius));
     }
   }
 
@@ -268,7 +264,6 @@ nlohmann::json to_json(const Route& route) {
     const PathReport& p = *route.path;
     out["path"] = {{"simplify", path::to_string(route.simplification)},
                    {"simplify_ms", p.simplify_ms},
-                   {"refine_ms", p.refine_ms},
                    {"raw_length_m", p.raw_length_m},
                    {"raw_waypoints", p.raw_waypoints},
                    {"mean_clearance_m", route_number(p.mean_clearance_m)},

@@ -243,50 +243,53 @@ SuiteResult run_suite(const Suite& suite, const RunOptions& options) {
           }
           std::vector<double> times(static_cast<std::size_t>(suite.repetitions));
           bool warm = false;
-          const auto run_repetitions = [&](plan::Planner& planner_ref,
-                                           const plan::PlanRequest& request,
-                                           plan::PlanResult& first, std::vector<double>& ms,
-                                           bool& repeatable) {
-            for (int r = 0; r < suite.repetitions; ++r) {
-              const auto started = std::chrono::steady_clock::now();
-              const auto refine = [&](plan::PlanResult& answer) {
-                if (answer.status == plan::PlanStatus::kOk &&
-                    spec.simplify != path::Simplification::kNone) {
-                  answer.waypoints =
-                      path::simplify(answer.waypoints, spec.simplify, field, m.radius_m);
-                  answer.length_m = plan::path_length(answer.waypoints);
+          const auto run_repetitions =
+              [&](plan::Planner& planner_ref, const plan::PlanRequest& request,
+                  plan::PlanResult& first, std::vector<double>& ms, bool& repeatable) {
+                for (int r = 0; r < suite.repetitions; ++r) {
+                  const auto started = std::chrono::steady_clock::now();
+                  const auto refine = [&](plan::PlanResult& answer) {
+                    if (answer.status == plan::PlanStatus::kOk &&
+                        spec.simplify != path::Simplification::kNone) {
+                      answer.waypoints =
+                          path::simplify(answer.waypoints, spec.simplify, field, m.radius_m);
+                      answer.length_m = plan::path_length(answer.waypoints);
+                    }
+                  };
+                  plan::PlanResult answer = planner_ref.plan(request);
+                  refine(answer);
+                  // `also_refine`: the shortest refined path of all the searches (as
+                  // pipeline::plan_route), each later search with the time the others left.
+                  // Only an ok answer is refined further (as pipeline::plan_route), and two
+                  // waypoints are the straight segment, already the shortest.
+                  const bool refine_more =
+                      answer.status == plan::PlanStatus::kOk && answer.waypoints.size() > 2;
+                  for (const auto& other : also) {
+                    if (!refine_more) break;
+                    plan::PlanRequest other_request = request;
+                    other_request.budget.time_ms =
+                        request.budget.time_ms - std::chrono::duration<double, std::milli>(
+                                                     std::chrono::steady_clock::now() - started)
+                                                     .count();
+                    if (other_request.budget.time_ms <= 0.0) break;
+                    plan::PlanResult seed = other->plan(other_request);
+                    refine(seed);
+                    const std::int64_t expanded = answer.stats.expanded + seed.stats.expanded;
+                    if (seed.status == plan::PlanStatus::kOk && seed.length_m < answer.length_m) {
+                      answer = std::move(seed);
+                    }
+                    answer.stats.expanded = expanded;
+                  }
+                  ms[r] = std::chrono::duration<double, std::milli>(
+                              std::chrono::steady_clock::now() - started)
+                              .count();
+                  if (r == 0) {
+                    first = std::move(answer);
+                  } else if (answer.status != first.status || answer.waypoints != first.waypoints) {
+                    repeatable = false;
+                  }
                 }
               };
-              plan::PlanResult answer = planner_ref.plan(request);
-              refine(answer);
-              // `also_refine`: the shortest refined path of all the searches (as
-              // pipeline::plan_route), each later search with the time the others left.
-              for (const auto& other : also) {
-                plan::PlanRequest other_request = request;
-                other_request.budget.time_ms =
-                    request.budget.time_ms - std::chrono::duration<double, std::milli>(
-                                                 std::chrono::steady_clock::now() - started)
-                                                 .count();
-                if (other_request.budget.time_ms <= 0.0) break;
-                plan::PlanResult seed = other->plan(other_request);
-                refine(seed);
-                const std::int64_t expanded = answer.stats.expanded + seed.stats.expanded;
-                if (seed.status == plan::PlanStatus::kOk &&
-                    (answer.status != plan::PlanStatus::kOk || seed.length_m < answer.length_m)) {
-                  answer = std::move(seed);
-                }
-                answer.stats.expanded = expanded;
-              }
-              ms[r] = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() -
-                                                                started)
-                          .count();
-              if (r == 0) {
-                first = std::move(answer);
-              } else if (answer.status != first.status || answer.waypoints != first.waypoints) {
-                repeatable = false;
-              }
-            }
-          };
           const auto report_progress = [&] {
             const std::lock_guard lock(progress_mutex);
             ++done;

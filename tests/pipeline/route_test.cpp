@@ -183,7 +183,7 @@ TEST(Route, DefaultIsNoLongerThanAStarShortcutOrTheta) {
       const plan::PlanResult t = theta->plan(request);
       const Route route = plan_route(*astar, field, start, goal, options, &kept);
       if (a.status != plan::PlanStatus::kOk) {
-        EXPECT_EQ(route.ok(), t.status == plan::PlanStatus::kOk);
+        EXPECT_FALSE(route.ok()) << "seeds refine an answer, they do not replace a failed one";
         continue;
       }
       ASSERT_TRUE(route.ok()) << route.plan.reason;
@@ -197,9 +197,15 @@ TEST(Route, DefaultIsNoLongerThanAStarShortcutOrTheta) {
             << "map " << seed << " query " << q;
       }
       EXPECT_EQ(path::verify(route.plan.waypoints, start, goal, field, options.radius_m), "");
-      ASSERT_EQ(route.path->seeds.size(), 2U);
+      // theta is skipped only when the start sees the goal (the straight segment is the route).
+      const bool straight = field.segment_clear(start, goal, options.radius_m);
+      ASSERT_EQ(route.path->seeds.size(), straight ? 1U : 2U);
       EXPECT_EQ(route.path->seeds[0].planner, "astar");
-      EXPECT_EQ(route.path->seeds[1].planner, "theta");
+      if (straight) {
+        EXPECT_EQ(route.plan.waypoints.size(), 2U);
+      } else {
+        EXPECT_EQ(route.path->seeds[1].planner, "theta");
+      }
       EXPECT_TRUE(route.path->refined_from == "astar" || route.path->refined_from == "theta");
       from_theta += route.path->refined_from == "theta" ? 1 : 0;
       // The same query again (fresh refine planners) gives the same route.

@@ -5,6 +5,7 @@
 #include <cstring>
 #include <deque>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <utility>
 #include <vector>
@@ -372,6 +373,49 @@ TEST(Runner, ResultsDoNotDependOnThreadsOrShards) {
   SuiteResult tampered = a;
   tampered.queries[0].length_m += 1.0;
   EXPECT_THROW((void)merge_results({a, tampered}), Error);
+}
+
+// The default route's entry: astar and theta answer, both refined, the shorter reported — never
+// longer than either search alone refined (nor than theta's raw path), query by query.
+TEST(Runner, AlsoRefineReportsTheShorterRefinedPath) {
+  const std::string yaml = R"(
+suite: refine
+radius: 0.5
+planners:
+  - theta
+  - {planner: astar, simplify: taut}
+  - {planner: theta, simplify: taut}
+  - {planner: astar, also_refine: [theta], simplify: taut}
+maps:
+  - name: forest
+    generate: {kind: forest, seed: 7, resolution: 0.5}
+    queries:
+      - random: {count: 6, seed: 3, min_distance_m: 15}
+)";
+  const Suite s = parse_suite(yaml, ".", "refine.yaml");
+  ASSERT_EQ(s.planners.size(), 4U);
+  EXPECT_EQ(s.planners[3].label, "astar|theta+taut");
+  EXPECT_EQ(s.planners[3].also_refine, std::vector<std::string>{"theta"});
+  const SuiteResult r = run_suite(s);
+  int compared = 0;
+  for (int q = 0; q < 6; ++q) {
+    std::map<std::string, const QueryResult*> by;
+    for (const QueryResult& x : r.queries) {
+      if (x.query_index == q && x.verified) by[x.planner] = &x;
+    }
+    if (by.count("astar|theta+taut") == 0) continue;
+    const double both = by["astar|theta+taut"]->length_m;
+    for (const char* other : {"theta", "astar+taut", "theta+taut"}) {
+      if (by.count(other) != 0) {
+        EXPECT_LE(both, by[other]->length_m + 1e-9) << other << ", query " << q;
+        ++compared;
+      }
+    }
+  }
+  EXPECT_GE(compared, 12);
+  EXPECT_NE(error_of(with_planners("  - {planner: astar, also_refine: [warp-drive]}"))
+                .find("also_refine: unknown planner 'warp-drive'"),
+            std::string::npos);
 }
 
 TEST(Runner, RepetitionsAgreeForDeterministicPlannersAndFiltersApply) {

@@ -44,7 +44,8 @@ struct RouteOptions {
   path::Simplification simplification = path::Simplification::kTaut;
   // With kTaut: further planners answering the same query (the budget the first search left),
   // their paths refined too; the shortest proven path is the route. A name equal to `planner`
-  // is skipped; empty: the planner's path alone.
+  // is skipped; empty: the planner's path alone. They run only when the planner answered ok
+  // (they refine an answer, never replace a failed one) and the start does not see the goal.
   std::vector<std::string> also_refine = {"theta"};
   double push_away_m = 0.0;  // preferred clearance of path::push_away; 0: off
   double push_max_lengthening = path::PushAwayOptions{}.max_lengthening;
