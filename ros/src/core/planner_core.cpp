@@ -118,6 +118,7 @@ struct PlannerWorld {
       : grid(std::make_unique<map::VoxelGrid>(std::move(g))),
         field(std::make_unique<map::DistanceField>(*grid, policy)),
         planner(plan::make_planner(options.planner, *field, options.params)),
+        refine_planners(std::make_unique<pipeline::RefinePlanners>(*field)),
         source(std::move(from)) {
     if (!planner) {
       std::string names;
@@ -129,6 +130,7 @@ struct PlannerWorld {
   std::unique_ptr<map::VoxelGrid> grid;  // the field points into it: it must not move
   std::unique_ptr<map::DistanceField> field;
   std::unique_ptr<plan::Planner> planner;
+  std::unique_ptr<pipeline::RefinePlanners> refine_planners;  // the also_refine seeds, kept
   std::string source;
   std::unique_ptr<pipeline::MavnavPipeline> legs;  // ~profile "fly", made at the first goal
 };
@@ -265,8 +267,8 @@ QueryOutcome PlannerCore::plan(const std::string& query, const std::string& prob
     pipeline::RouteOptions options = impl_->options;
     options.snap_m = snap_m;
     PlannerWorld& world = *impl_->world;
-    const pipeline::Route route =
-        pipeline::plan_route(*world.planner, *world.field, start, goal, options);
+    const pipeline::Route route = pipeline::plan_route(*world.planner, *world.field, start, goal,
+                                                       options, world.refine_planners.get());
     nlohmann::json status = pipeline::to_json(route);
     status["query"] = query;
     if (route.plan.status == plan::PlanStatus::kOk) out.waypoints = route.plan.waypoints;
