@@ -61,6 +61,7 @@ struct FlyArgs {
   bool compare = false;
   bool no_emergency_stop = false;
   bool with_emergency_stop = false;
+  std::string potential_field = "none";  // --potential-field [local|harmonic]
   std::vector<std::string> tasks{"t4.1", "t4.2", "t4.3"};
   std::vector<std::string> pipelines{"mavnav", "classic"};
   std::string seeds = "1-20";
@@ -306,6 +307,20 @@ int run_single(const FlyArgs& args, const CLI::App& cmd) {
   nlohmann::json out = nlohmann::json::parse(result.to_json());
   out["pipeline"] = args.pipeline;
   out["potential_field"] = options.potential_field;
+  out["potential_field_kind"] = !options.potential_field           ? "none"
+                                : options.harmonic_potential_field ? "harmonic"
+                                                                   : "local";
+  if (!flight.harmonic_fields.empty()) {
+    nlohmann::json fields = nlohmann::json::array();
+    for (const auto& f : flight.harmonic_fields) {
+      fields.push_back({{"solved", f.solved},
+                        {"reason", f.reason},
+                        {"sweeps", f.sweeps},
+                        {"solved_voxels", f.solved_voxels},
+                        {"solve_ms", f.solve_ms}});
+    }
+    out["harmonic_fields"] = fields;
+  }
   out["emergency_stop"] = pipeline::flight_config(options, world).safeguard.emergency_stop;
   out["wall_s"] = flight.wall_s;
   out["real_time_factor"] = flight.real_time_factor;
@@ -436,8 +451,13 @@ Runner add_fly_command(CLI::App& app) {
                 "Fly every pipeline without the emergency stop");
   cmd->add_flag("--emergency-stop", args->with_emergency_stop,
                 "Fly every pipeline with the emergency stop (default: all but classic)");
-  cmd->add_flag("--potential-field", args->flight.potential_field,
-                "Add the repulsive potential field to the controller (report, appendix C.2)");
+  cmd->add_option("--potential-field", args->potential_field,
+                  "Off unless given. Add a potential field to the controller near obstacles: "
+                  "local (the bare flag: the report's repulsion, appendix C.2) or harmonic (the "
+                  "ascent of each leg goal's harmonic potential, docs/sim.md)")
+      ->expected(0, 1)
+      ->default_str("local")
+      ->check(CLI::IsMember({"local", "harmonic"}));
   cmd->add_flag("--json", args->json, "One JSON document on stdout");
   cmd->add_option("--log", args->log, "Write the 100 Hz flight log (CSV)");
   cmd->add_option("--view", args->view,
@@ -459,6 +479,10 @@ Runner add_fly_command(CLI::App& app) {
   return [args, campaign, cmd] {
     if (args->no_emergency_stop && args->with_emergency_stop) {
       throw UsageError("--emergency-stop and --no-emergency-stop exclude each other");
+    }
+    if (cmd->count("--potential-field") > 0) {
+      args->flight.potential_field = true;
+      args->flight.harmonic_potential_field = args->potential_field == "harmonic";
     }
     if (args->no_emergency_stop) args->flight.emergency_stop = false;
     if (args->with_emergency_stop) args->flight.emergency_stop = true;

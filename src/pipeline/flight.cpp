@@ -124,9 +124,19 @@ Flight fly(const sim::Mission& mission, const MissionWorld& world, const FlightO
     throw Error(ErrorKind::kBadInput, "unknown pipeline '" + options.pipeline +
                                           "' (expected mavnav, classic or straight)");
   }
-  const sim::MissionConfig config = flight_config(options, world);
+  sim::MissionConfig config = flight_config(options, world);
   Flight flight;
   flight.pipeline = options.pipeline;
+  if (options.potential_field && options.harmonic_potential_field) {
+    std::shared_ptr<const HarmonicGuidance> guidance = options.harmonic_guidance;
+    if (!guidance) {
+      guidance = std::make_shared<HarmonicGuidance>(mission, world.planning(), options.harmonic);
+    }
+    config.safeguard.field_direction = [guidance](int waypoint, const Eigen::Vector3d& p) {
+      return guidance->direction(waypoint, p);
+    };
+    flight.harmonic_fields = guidance->legs();
+  }
   const auto started = std::chrono::steady_clock::now();
   flight.result = sim::run_mission(mission, config, *planner);
   flight.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
@@ -192,6 +202,15 @@ Comparison compare(const ComparisonOptions& options) {
     worlds.push_back(std::make_unique<MissionWorld>(m, options.data_root));
     if (worlds.back()->has_map()) sim::check_mission_inside(m, worlds.back()->grid(), m.name);
   }
+  // The harmonic fields depend on the mission only: solved once, read by every flight.
+  std::vector<std::shared_ptr<const HarmonicGuidance>> guidance(missions.size());
+  if (options.flight.potential_field && options.flight.harmonic_potential_field &&
+      !options.flight.harmonic_guidance) {
+    for (std::size_t t = 0; t < missions.size(); ++t) {
+      guidance[t] = std::make_shared<HarmonicGuidance>(missions[t], worlds[t]->planning(),
+                                                       options.flight.harmonic);
+    }
+  }
   const std::size_t per_task = options.pipelines.size() * options.seeds.size();
   const std::size_t total = missions.size() * per_task;
   Comparison out;
@@ -204,6 +223,7 @@ Comparison compare(const ComparisonOptions& options) {
     const std::size_t pipeline = (i % per_task) / options.seeds.size();
     const std::size_t seed = i % options.seeds.size();
     FlightOptions f = options.flight;
+    if (guidance[task]) f.harmonic_guidance = guidance[task];
     f.pipeline = options.pipelines[pipeline];
     f.seed = options.seeds[seed];
     f.keep_log = false;

@@ -365,60 +365,75 @@ PlanResult HarmonicPlanner::plan(const PlanRequest& request) {
   return result;
 }
 
+bool HarmonicPlanner::sample(const Solution& s, const Eigen::Vector3d& p, Potential& value,
+                             Eigen::Vector3d& direction) const {
+  const map::VoxelGrid& grid = grid_search_.field().grid();
+  const Eigen::Vector3d c = grid.to_centre_coordinates(p);
+  const map::Index3 lo(static_cast<int>(std::floor(c.x())), static_cast<int>(std::floor(c.y())),
+                       static_cast<int>(std::floor(c.z())));
+  const Eigen::Vector3d f = c - lo.cast<double>();
+  Potential v[2][2][2];
+  for (int dz = 0; dz < 2; ++dz) {
+    for (int dy = 0; dy < 2; ++dy) {
+      for (int dx = 0; dx < 2; ++dx) {
+        const map::Index3 w = lo + map::Index3(dx, dy, dz);
+        v[dz][dy][dx] = s.contains(w) ? s.psi[s.index(w)] : Potential{0};
+      }
+    }
+  }
+  const Potential fx = f.x();
+  const Potential fy = f.y();
+  const Potential fz = f.z();
+  const auto lerp = [](Potential a, Potential b, Potential t) { return a + (b - a) * t; };
+  Potential along_x[2][2];
+  Potential gx = 0;
+  for (int dz = 0; dz < 2; ++dz) {
+    for (int dy = 0; dy < 2; ++dy) {
+      along_x[dz][dy] = lerp(v[dz][dy][0], v[dz][dy][1], fx);
+      const Potential wy = dy == 1 ? fy : 1 - fy;
+      const Potential wz = dz == 1 ? fz : 1 - fz;
+      gx += (v[dz][dy][1] - v[dz][dy][0]) * wy * wz;
+    }
+  }
+  const Potential low_z = lerp(along_x[0][0], along_x[0][1], fy);
+  const Potential high_z = lerp(along_x[1][0], along_x[1][1], fy);
+  value = lerp(low_z, high_z, fz);
+  const Potential gy = lerp(along_x[0][1] - along_x[0][0], along_x[1][1] - along_x[1][0], fz);
+  const Potential gz = high_z - low_z;
+  const Potential norm = std::sqrt(gx * gx + gy * gy + gz * gz);
+  if (!(norm > 0)) return false;
+  direction = Eigen::Vector3d(static_cast<double>(gx / norm), static_cast<double>(gy / norm),
+                              static_cast<double>(gz / norm));
+  return true;
+}
+
+std::optional<Eigen::Vector3d> HarmonicPlanner::ascent_direction(const Eigen::Vector3d& goal,
+                                                                 double radius_m,
+                                                                 const Eigen::Vector3d& p) const {
+  const map::VoxelGrid& grid = grid_search_.field().grid();
+  const map::Index3 goal_voxel = grid.index_of(goal);
+  if (!grid.contains(goal_voxel)) return std::nullopt;
+  const Solution* s = find(goal_voxel, radius_m);
+  if (s == nullptr) return std::nullopt;
+  Potential value = 0;
+  Eigen::Vector3d direction;
+  if (!sample(*s, p, value, direction)) return std::nullopt;
+  return direction;
+}
+
 bool HarmonicPlanner::streamline(const Solution& s, const PlanRequest& request,
                                  std::int64_t max_steps, std::vector<Eigen::Vector3d>& out) {
   const map::DistanceField& field = grid_search_.field();
   const map::VoxelGrid& grid = field.grid();
   const double res = grid.resolution();
   const double r = request.radius_m;
-  // ψ interpolated trilinearly between voxel centres (0 outside the solved set), and the unit
-  // vector of its gradient; false where the gradient vanishes.
-  const auto sample = [&](const Eigen::Vector3d& p, Potential& value, Eigen::Vector3d& direction) {
-    const Eigen::Vector3d c = grid.to_centre_coordinates(p);
-    const map::Index3 lo(static_cast<int>(std::floor(c.x())), static_cast<int>(std::floor(c.y())),
-                         static_cast<int>(std::floor(c.z())));
-    const Eigen::Vector3d f = c - lo.cast<double>();
-    Potential v[2][2][2];
-    for (int dz = 0; dz < 2; ++dz) {
-      for (int dy = 0; dy < 2; ++dy) {
-        for (int dx = 0; dx < 2; ++dx) {
-          const map::Index3 w = lo + map::Index3(dx, dy, dz);
-          v[dz][dy][dx] = s.contains(w) ? s.psi[s.index(w)] : Potential{0};
-        }
-      }
-    }
-    const Potential fx = f.x();
-    const Potential fy = f.y();
-    const Potential fz = f.z();
-    const auto lerp = [](Potential a, Potential b, Potential t) { return a + (b - a) * t; };
-    Potential along_x[2][2];
-    Potential gx = 0;
-    for (int dz = 0; dz < 2; ++dz) {
-      for (int dy = 0; dy < 2; ++dy) {
-        along_x[dz][dy] = lerp(v[dz][dy][0], v[dz][dy][1], fx);
-        const Potential wy = dy == 1 ? fy : 1 - fy;
-        const Potential wz = dz == 1 ? fz : 1 - fz;
-        gx += (v[dz][dy][1] - v[dz][dy][0]) * wy * wz;
-      }
-    }
-    const Potential low_z = lerp(along_x[0][0], along_x[0][1], fy);
-    const Potential high_z = lerp(along_x[1][0], along_x[1][1], fy);
-    value = lerp(low_z, high_z, fz);
-    const Potential gy = lerp(along_x[0][1] - along_x[0][0], along_x[1][1] - along_x[1][0], fz);
-    const Potential gz = high_z - low_z;
-    const Potential norm = std::sqrt(gx * gx + gy * gy + gz * gz);
-    if (!(norm > 0)) return false;
-    direction = Eigen::Vector3d(static_cast<double>(gx / norm), static_cast<double>(gy / norm),
-                                static_cast<double>(gz / norm));
-    return true;
-  };
   const double h = 0.5 * res;
   const Eigen::Vector3d goal = request.goal;
   std::vector<Eigen::Vector3d> dense{request.start};
   Eigen::Vector3d p = request.start;
   Potential value = 0;
   Eigen::Vector3d k1;
-  if (!sample(p, value, k1)) {
+  if (!sample(s, p, value, k1)) {
     report_.streamline_stop = "flat gradient at the start";
     return false;
   }
@@ -435,15 +450,15 @@ bool HarmonicPlanner::streamline(const Solution& s, const PlanRequest& request,
     Eigen::Vector3d k3;
     Eigen::Vector3d k4;
     Potential unused = 0;
-    if (!sample(p, value, k1) || !sample(p + 0.5 * h * k1, unused, k2) ||
-        !sample(p + 0.5 * h * k2, unused, k3) || !sample(p + h * k3, unused, k4)) {
+    if (!sample(s, p, value, k1) || !sample(s, p + 0.5 * h * k1, unused, k2) ||
+        !sample(s, p + 0.5 * h * k2, unused, k3) || !sample(s, p + h * k3, unused, k4)) {
       report_.streamline_stop = "flat gradient";
       return false;
     }
     const Eigen::Vector3d next = p + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
     Potential next_value = 0;
     Eigen::Vector3d unused_direction;
-    sample(next, next_value, unused_direction);
+    sample(s, next, next_value, unused_direction);
     if (!(next_value > value)) {
       report_.streamline_stop = "no rise";
       return false;

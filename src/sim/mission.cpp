@@ -325,7 +325,10 @@ MissionResult run_mission(const Mission& mission, const MissionConfig& config,
       if (guard.potential_field) {
         const double c = world.clearance(estimate.position);
         if (c < guard.influence_m) {
-          const Eigen::Vector3d away = world.away_from_obstacles(estimate.position);
+          std::optional<Eigen::Vector3d> guided;
+          if (guard.field_direction) guided = guard.field_direction(active, estimate.position);
+          const Eigen::Vector3d away =
+              guided ? *guided : world.away_from_obstacles(estimate.position);
           const double n = away.norm();
           if (n > 1e-9) {
             repulsion = guard.repulsion_gain_per_s2 * (guard.influence_m - c) / n * away;

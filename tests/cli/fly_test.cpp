@@ -95,8 +95,28 @@ TEST(Fly, ClassicWithThePotentialField) {
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["pipeline"], "classic");
   EXPECT_TRUE(j["potential_field"].get<bool>());
+  EXPECT_EQ(j["potential_field_kind"], "local");  // the bare flag keeps the report's field
   EXPECT_FALSE(j["emergency_stop"].get<bool>());  // classic flies as the report did
   EXPECT_FALSE(j["collided"].get<bool>());
+}
+
+TEST(Fly, HarmonicPotentialField) {
+  const auto r = test::run_cli("fly --mission " + short_mission_file().string() +
+                               " --potential-field harmonic --json");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_TRUE(j["potential_field"].get<bool>());
+  EXPECT_EQ(j["potential_field_kind"], "harmonic");
+  ASSERT_EQ(j["harmonic_fields"].size(), 2u);  // one per waypoint
+  for (const auto& f : j["harmonic_fields"]) EXPECT_TRUE(f["solved"].get<bool>()) << f;
+  EXPECT_FALSE(j["collided"].get<bool>());
+  const auto none = nlohmann::json::parse(
+      test::run_cli("fly --mission " + short_mission_file().string() + " --json").out);
+  EXPECT_EQ(none["potential_field_kind"], "none");
+  EXPECT_EQ(
+      test::run_cli("fly --mission " + short_mission_file().string() + " --potential-field steep")
+          .exit_code,
+      2);
 }
 
 TEST(Fly, CompareIsIdenticalForOneAndTwoThreads) {

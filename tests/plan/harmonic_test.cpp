@@ -375,6 +375,26 @@ TEST(Harmonic, ExpansionBudgetStopsTheSolve) {
   EXPECT_FALSE(planner.last_report().cached);
 }
 
+// --budget-ms: an open 60³ cube needs thousands of sweeps of 216,000 voxels, far more than 20 ms
+// (the outcome, not the time, is asserted): budget_exhausted, with a reason naming the budget.
+TEST(Harmonic, TimeBudgetStopsTheSolveWithAReason) {
+  const map::VoxelGrid grid(Index3(60, 60, 60), 0.25, Eigen::Vector3d::Zero(),
+                            map::VoxelState::kFree);
+  const map::DistanceField field(grid, map::UnknownPolicy::kOccupied);
+  HarmonicPlanner planner(field, whole_grid());
+  PlanRequest q = request({0.2, 0.2, 0.2}, {14.8, 14.8, 14.8}, 0.0);
+  q.budget.max_expansions = 10;  // the traversability is built (and kept) before this stops
+  ASSERT_EQ(planner.plan(q).status, PlanStatus::kBudgetExhausted);
+  q.budget.max_expansions = std::numeric_limits<std::int64_t>::max();
+  q.budget.time_ms = 20.0;
+  const PlanResult r = planner.plan(q);
+  EXPECT_EQ(r.status, PlanStatus::kBudgetExhausted);
+  EXPECT_TRUE(r.waypoints.empty());
+  EXPECT_NE(r.reason.find("time budget of 20 ms"), std::string::npos) << r.reason;
+  EXPECT_NE(r.reason.find("before the potential converged"), std::string::npos) << r.reason;
+  EXPECT_LT(planner.psi(grid.index_of(q.goal), 0.0, grid.index_of(q.goal)), 0.0);  // not cached
+}
+
 TEST(Harmonic, WindowMemoryLimit) {
   const map::VoxelGrid grid(Index3(30, 30, 10), 0.25, Eigen::Vector3d::Zero(),
                             map::VoxelState::kFree);

@@ -18,6 +18,7 @@
 
 #include "mavnav/map/distance_field.hpp"
 #include "mavnav/map/voxel_grid.hpp"
+#include "mavnav/pipeline/harmonic_guidance.hpp"
 #include "mavnav/pipeline/pipelines.hpp"
 #include "mavnav/sim/controller.hpp"
 #include "mavnav/sim/mission.hpp"
@@ -103,6 +104,12 @@ struct FlightOptions {
   }();
   // SafeguardOptions::potential_field, for every pipeline.
   bool potential_field = false;
+  // With potential_field: push along the ascent of each leg goal's harmonic potential instead of
+  // ∇clearance (HarmonicGuidance, `--potential-field harmonic`); fly() solves the fields, or uses
+  // `harmonic_guidance` when set (compare() solves them once per mission).
+  bool harmonic_potential_field = false;
+  HarmonicGuidanceOptions harmonic;
+  std::shared_ptr<const HarmonicGuidance> harmonic_guidance;
   // SafeguardOptions::emergency_stop; unset: on for `mavnav` and `straight`, off for `classic`,
   // which flies as the seed report did (its stops and re-plans from beside an obstacle make the
   // greedy walk worse: docs/sim.md, "Benchmark").
@@ -121,6 +128,7 @@ struct Flight {
   sim::MissionResult result;
   double wall_s = 0.0;            // run_mission's wall time, planning included
   double real_time_factor = 0.0;  // simulated / wall time
+  std::vector<HarmonicGuidance::LegField> harmonic_fields;  // per leg, harmonic potential field
 };
 
 // Throws mavnav::Error(kBadInput) for an unknown pipeline, and what run_mission throws.

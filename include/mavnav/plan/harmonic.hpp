@@ -38,6 +38,7 @@
 #include <cstdint>
 #include <deque>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -101,6 +102,14 @@ class HarmonicPlanner : public Planner {
   [[nodiscard]] double psi(const map::Index3& goal, double radius_m, const map::Index3& v) const;
   [[nodiscard]] double log10_psi(const map::Index3& goal, double radius_m,
                                  const map::Index3& v) const;
+  // The unit ascent direction of ψ at world point p (toward the goal, away from walls: the
+  // streamline's direction, from the trilinear interpolation of ψ) in the cached solution for
+  // (the voxel of `goal`, radius); nullopt when none is cached, p is outside its window or the
+  // gradient vanishes there. A solution is cached by any plan() whose solve converged, also when
+  // its descent failed. For the harmonic safeguard (pipeline/harmonic_guidance.hpp).
+  [[nodiscard]] std::optional<Eigen::Vector3d> ascent_direction(const Eigen::Vector3d& goal,
+                                                                double radius_m,
+                                                                const Eigen::Vector3d& p) const;
 
  private:
   struct Solution {
@@ -126,6 +135,10 @@ class HarmonicPlanner : public Planner {
   const Solution* solve(const PlanRequest& request, const GridSearch::PreparedQuery& query,
                         const map::Index3& start, const map::Index3& goal, PlanResult& result);
 
+  // ψ trilinearly interpolated between voxel centres at p (0 outside the solved set) and the unit
+  // vector of its gradient; false where the gradient vanishes.
+  bool sample(const Solution& s, const Eigen::Vector3d& p, Potential& value,
+              Eigen::Vector3d& direction) const;
   // The streamline from the request's start to its goal through `s`, thinned (see harmonic.cpp);
   // false, with report_.streamline_stop saying why, when it stalls.
   bool streamline(const Solution& s, const PlanRequest& request, std::int64_t max_steps,

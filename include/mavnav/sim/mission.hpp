@@ -17,6 +17,7 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <iosfwd>
 #include <optional>
 #include <string>
@@ -116,6 +117,13 @@ struct SafeguardOptions {
   bool potential_field = false;
   double influence_m = 0.75;
   double repulsion_gain_per_s2 = 8.0;
+  // When set, the potential field pushes along this unit direction instead of ∇clearance (same
+  // gain and influence): called with the active waypoint's index and the estimated position, e.g.
+  // the ascent of the harmonic potential of that waypoint (pipeline::HarmonicGuidance, `fly
+  // --potential-field harmonic`; sim may not plan, hence the hook). nullopt (no field there):
+  // ∇clearance after all. Called from the flight's thread only.
+  std::function<std::optional<Eigen::Vector3d>(int waypoint, const Eigen::Vector3d& position)>
+      field_direction;
   // Hold position when p or p + v·horizon comes closer than the collision radius + margin (the
   // margin absorbs the stopping overshoot, so repeated stop/replan cycles cannot creep closer);
   // after the vehicle has stopped for `replan_after_s` the leg is re-planned from there
