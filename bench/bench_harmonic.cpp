@@ -5,6 +5,17 @@
 // size on open boxes, written as an SVG. A plain program (not Google Benchmark): every number is
 // one solve, printed as a Markdown table.
 //   mavnav_bench_harmonic [svg-out]   (default docs/benchmarks/harmonic_scaling.svg)
+// The safeguard comparison (issue 23): t4.3 flown by `mavnav` and `classic` with no potential
+// field, the local one and the harmonic one, under seeded Ornstein–Uhlenbeck gusts (no mean wind,
+// σ per axis as given, 2 s correlation) as the tracking disturbance:
+//   mavnav_bench_harmonic safeguard GUST_SIGMA_M_S SEEDS
+// "No local minima, checked": wherever astar finds a path, does harmonic? Moving AI maps at r = 0
+// (scenarios evenly spread over the first tenth of each file, the short ones) and real OctoMaps
+// at their suite radius (random connected pairs 3–5 m apart, seed 23), harmonic with a time budget:
+//   mavnav_bench_harmonic minima DATA_DIR PER_MAP BUDGET_MS
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -18,6 +29,8 @@
 #include "mavnav/map/generate.hpp"
 #include "mavnav/map/map_io.hpp"
 #include "mavnav/path/simplify.hpp"
+#include "mavnav/pipeline/flight.hpp"
+#include "mavnav/pipeline/harmonic_guidance.hpp"
 #include "mavnav/plan/grid_search.hpp"
 #include "mavnav/plan/harmonic.hpp"
 #include "mavnav/plan/planner.hpp"
@@ -211,9 +224,218 @@ void write_svg(const std::string& path, const std::vector<ScalingPoint>& points)
       << "</svg>\n";
 }
 
+struct SafeguardFlight {
+  int collisions = 0;
+  double min_leg_clearance = 0.0;  // over the legs (take-off excluded)
+  double points = 0.0;
+  int settled = 0;
+  double settling_s = 0.0;
+  double transit_kj = 0.0;
+  std::int64_t near_rows = 0;      // log rows within the field's influence
+  std::int64_t answered_rows = 0;  // of those, where the harmonic field has a direction
+};
+
+int run_safeguard(double gust_sigma, int seeds) {
+  sim::Mission mission = sim::make_task("t4.3");
+  mission.wind.mean_m_s.setZero();
+  mission.wind.gust_sigma_m_s = gust_sigma;
+  const std::filesystem::path root = MAVNAV_SOURCE_DIR;
+  const pipeline::MissionWorld world(mission, root);
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto guidance =
+      std::make_shared<const pipeline::HarmonicGuidance>(mission, world.planning());
+  std::printf("harmonic fields (coarse voxel %.2f m), %.1f s:\n",
+              guidance->coarse_grid().resolution(),
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  for (const auto& leg : guidance->legs()) {
+    std::printf("  solved %d, %ld sweeps, %ld voxels, %.0f ms %s\n", leg.solved ? 1 : 0,
+                static_cast<long>(leg.sweeps), static_cast<long>(leg.solved_voxels), leg.solve_ms,
+                leg.reason.c_str());
+  }
+  const std::vector<std::string> pipelines = {"mavnav", "classic"};
+  const std::vector<std::string> modes = {"none", "local", "harmonic"};
+  const std::size_t total = pipelines.size() * modes.size() * static_cast<std::size_t>(seeds);
+  std::vector<SafeguardFlight> flights(total);
+  const double influence = sim::SafeguardOptions{}.influence_m;
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, total, 1), [&](const auto& range) {
+    for (std::size_t i = range.begin(); i != range.end(); ++i) {
+      const std::size_t p = i / (modes.size() * seeds);
+      const std::size_t m = (i / seeds) % modes.size();
+      pipeline::FlightOptions options;
+      options.pipeline = pipelines[p];
+      options.seed = 1 + i % seeds;
+      options.potential_field = m > 0;
+      options.harmonic_potential_field = m == 2;
+      options.harmonic_guidance = guidance;
+      const pipeline::Flight flight = pipeline::fly(mission, world, options);
+      const sim::MissionResult& r = flight.result;
+      SafeguardFlight& f = flights[i];
+      f.collisions = static_cast<int>(r.collisions.size());
+      f.min_leg_clearance = 1e9;
+      for (const auto& leg : r.legs)
+        f.min_leg_clearance = std::min(f.min_leg_clearance, leg.min_clearance_m);
+      f.points = r.score.total_points;
+      for (const auto& w : r.score.waypoints) {
+        f.settled += w.settled ? 1 : 0;
+        f.settling_s += w.settling_time_s;
+      }
+      for (const auto& leg : r.legs) f.transit_kj += leg.transit_energy_j / 1000.0;
+      for (const auto& row : r.log) {
+        if (row.waypoint < 0 || world.truth()->clearance(row.estimated_position) >= influence)
+          continue;
+        ++f.near_rows;
+        f.answered_rows += guidance->direction(row.waypoint, row.estimated_position) ? 1 : 0;
+      }
+    }
+  });
+  std::printf(
+      "\n| pipeline | potential field | collisions (flights) | min leg clearance m (mean over "
+      "flights) | points mean | settled | Σ settling s | transit kJ | log rows within 0.75 m | "
+      "harmonic answered |\n|---|---|---|---|---|---|---|---|---|---|\n");
+  for (std::size_t p = 0; p < pipelines.size(); ++p) {
+    for (std::size_t m = 0; m < modes.size(); ++m) {
+      int collisions = 0, collided = 0, settled = 0;
+      double min_c = 1e9, mean_c = 0, points = 0, settling = 0, transit = 0;
+      std::int64_t near = 0, answered = 0;
+      for (int s = 0; s < seeds; ++s) {
+        const SafeguardFlight& f = flights[(p * modes.size() + m) * seeds + s];
+        collisions += f.collisions;
+        collided += f.collisions > 0 ? 1 : 0;
+        min_c = std::min(min_c, f.min_leg_clearance);
+        mean_c += f.min_leg_clearance / seeds;
+        points += f.points / seeds;
+        settled += f.settled;
+        settling += f.settling_s / seeds;
+        transit += f.transit_kj / seeds;
+        near += f.near_rows;
+        answered += f.answered_rows;
+      }
+      std::printf(
+          "| %s | %s | %d (%d) | %.3f (%.3f) | %.2f | %d/%d | %.2f | %.2f | %ld | %s |\n",
+          pipelines[p].c_str(), modes[m].c_str(), collisions, collided, min_c, mean_c, points,
+          settled, 4 * seeds, settling, transit, static_cast<long>(near),
+          m == 2 ? (std::to_string(near > 0 ? 100 * answered / near : 0) + " %").c_str() : "–");
+    }
+  }
+  return 0;
+}
+
+struct MinimaTally {
+  int astar_ok = 0;
+  int harmonic_ok = 0;
+  int no_path = 0;
+  int budget = 0;
+  int other = 0;
+  double ms_sum = 0.0;
+};
+
+void minima_map(const std::string& name, const map::DistanceField& field,
+                const std::vector<Query>& queries, double r, double budget_ms) {
+  auto astar = plan::make_planner("astar", field);
+  plan::HarmonicPlanner harmonic(field);
+  MinimaTally t;
+  for (const Query& q : queries) {
+    plan::PlanRequest request = make_request(q, r);
+    if (astar->plan(request).status != plan::PlanStatus::kOk) continue;
+    ++t.astar_ok;
+    request.budget.time_ms = budget_ms;
+    const plan::PlanResult h = harmonic.plan(request);
+    t.ms_sum += h.stats.plan_ms;
+    if (h.status == plan::PlanStatus::kOk &&
+        path::verify(h.waypoints, q.start, q.goal, field, r).empty()) {
+      ++t.harmonic_ok;
+    } else if (h.status == plan::PlanStatus::kNoPath) {
+      ++t.no_path;
+      std::printf("  %s: NO PATH where astar has one: %s\n", name.c_str(), h.reason.c_str());
+    } else if (h.status == plan::PlanStatus::kBudgetExhausted) {
+      ++t.budget;
+    } else {
+      ++t.other;
+      std::printf("  %s: %s %s\n", name.c_str(), plan::to_string(h.status), h.reason.c_str());
+    }
+  }
+  std::printf("| %s | %.2f | %zu | %d | %d | %d | %d | %d | %.0f |\n", name.c_str(), r,
+              queries.size(), t.astar_ok, t.harmonic_ok, t.no_path, t.budget, t.other,
+              t.ms_sum / std::max(1, t.astar_ok));
+  std::fflush(stdout);
+}
+
+std::vector<Query> connected_pairs(const map::DistanceField& field, double r, int wanted,
+                                   double min_m, double max_m) {
+  plan::GridSearch search(field);
+  const plan::Traversability& trav = search.traversability(r);
+  const map::VoxelGrid& grid = field.grid();
+  const int reach = static_cast<int>(std::ceil(max_m / grid.resolution()));
+  SplitMix64 rng(23);
+  std::vector<Query> out;
+  for (int draw = 0; draw < 2'000'000 && static_cast<int>(out.size()) < wanted; ++draw) {
+    const Index3 s(rng.integer(0, grid.size().x() - 1), rng.integer(0, grid.size().y() - 1),
+                   rng.integer(0, grid.size().z() - 1));
+    const Index3 t = s + Index3(rng.integer(-reach, reach), rng.integer(-reach, reach),
+                                rng.integer(-reach, reach));
+    if (!grid.contains(t)) continue;
+    const double d = (grid.centre(t) - grid.centre(s)).norm();
+    if (d < min_m || d > max_m) continue;
+    const std::int32_t c = trav.component[search.padded_index(s)];
+    if (c == 0 || trav.component[search.padded_index(t)] != c) continue;
+    out.push_back({grid.centre(s), grid.centre(t)});
+  }
+  return out;
+}
+
+int run_minima(const std::filesystem::path& data, int per_map, double budget_ms) {
+  std::printf(
+      "| map | r m | queries | astar ok | harmonic ok | harmonic no_path | harmonic "
+      "budget_exhausted | other | harmonic mean ms |\n|---|---|---|---|---|---|---|---|---|\n");
+  for (const char* name : {"Simple", "Complex", "DA1", "BC1"}) {
+    const auto scen = data / "movingai3d" / (std::string(name) + ".3dmap.3dscen");
+    if (!std::filesystem::exists(scen)) continue;
+    const plan::ScenarioFile file = plan::load_movingai_scenarios(scen);
+    const map::LoadedMap loaded = map::load_map(file.map_path);
+    const map::DistanceField field(loaded.grid, map::UnknownPolicy::kOccupied);
+    std::vector<Query> queries;
+    const std::size_t tenth = file.scenarios.size() / 10;
+    for (int k = 0; k < per_map; ++k) {
+      const auto& s = file.scenarios[static_cast<std::size_t>(k) * tenth / per_map];
+      queries.push_back({s.start, s.goal});
+    }
+    minima_map(std::string("Moving AI ") + name, field, queries, 0.0, budget_ms);
+  }
+  const std::vector<std::pair<std::string, double>> real = {
+      {"euroc_power_plant_2015.bt", 0.5},
+      {"euroc_power_plant_2014.bt", 0.5},
+      {"asl_forest0.bt", 0.3},
+      {"fr_078_tidyup.bt", 0.3},
+      {"fr_079_corridor.bt", 0.3},
+      {"upo_catec.bt", 0.5},
+      {"euroc_stage2_leoc6_mavsaver.bt", 0.3}};
+  for (const auto& [file, r] : real) {
+    const auto path = data / "octomaps" / file;
+    if (!std::filesystem::exists(path)) continue;
+    const map::LoadedMap loaded = map::load_map(path);
+    const map::DistanceField field(loaded.grid, map::UnknownPolicy::kOccupied);
+    minima_map(file, field, connected_pairs(field, r, per_map, 3.0, 5.0), r, budget_ms);
+  }
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (argc > 1 && std::string(argv[1]) == "minima") {
+    if (argc != 5) {
+      std::fprintf(stderr, "usage: mavnav_bench_harmonic minima DATA_DIR PER_MAP BUDGET_MS\n");
+      return 2;
+    }
+    return run_minima(argv[2], std::stoi(argv[3]), std::stod(argv[4]));
+  }
+  if (argc > 1 && std::string(argv[1]) == "safeguard") {
+    if (argc != 4) {
+      std::fprintf(stderr, "usage: mavnav_bench_harmonic safeguard GUST_SIGMA_M_S SEEDS\n");
+      return 2;
+    }
+    return run_safeguard(std::stod(argv[2]), std::stoi(argv[3]));
+  }
   const std::string svg =
       argc > 1 ? argv[1] : std::string(MAVNAV_SOURCE_DIR) + "/docs/benchmarks/harmonic_scaling.svg";
   std::printf(

@@ -104,6 +104,8 @@ PyFlight fly_binding(const py::object& task, const py::object& mission_file,
   py::dict result = json_to_python(flight.result.to_json());
   result["pipeline"] = pipeline_name;
   result["potential_field"] = options.potential_field;
+  // The CLI's `--potential-field harmonic` is not offered here (yet): local or none.
+  result["potential_field_kind"] = options.potential_field ? "local" : "none";
   result["emergency_stop"] = stop;
   result["wall_s"] = flight.wall_s;
   result["real_time_factor"] = flight.real_time_factor;

@@ -142,6 +142,18 @@ const HarmonicPlanner::Solution* HarmonicPlanner::solve(const PlanRequest& reque
       }
     }
     if (start_reached) break;
+    // The flood is not free on a large map: the time budget (which, as for every grid planner,
+    // counts the per-radius set-up too) is checked after each one.
+    if (harmonic_elapsed_ms(query.started) > request.budget.time_ms) {
+      std::ostringstream reason;
+      reason << "harmonic: time budget of " << request.budget.time_ms
+             << " ms exhausted before the potential converged (while finding the window: a flood "
+                "of "
+             << frontier.size() << " voxels with a margin of " << margin
+             << " voxels did not reach the start)";
+      grid_search_.fail(query, PlanStatus::kBudgetExhausted, reason.str(), result);
+      return nullptr;
+    }
     if (s.lo == map::Index3::Zero() && s.hi == size) {
       // prepare() found start and goal in one component, so the whole grid connects them.
       grid_search_.fail(query, PlanStatus::kNoPath,
@@ -225,7 +237,7 @@ const HarmonicPlanner::Solution* HarmonicPlanner::solve(const PlanRequest& reque
   const std::int64_t per_sweep = static_cast<std::int64_t>(red.size() + black.size());
   double last_sweep_ms = 0.0;
   for (;;) {
-    const double spent = harmonic_elapsed_ms(query.search_started);
+    const double spent = harmonic_elapsed_ms(query.started);
     std::string exhausted;
     if (report_.updates + per_sweep > request.budget.max_expansions) {
       exhausted =

@@ -23,16 +23,17 @@
 // window, which the window grows until it contains the start); TBB over each colour's list (a
 // colour reads only the other colour, so the result does not depend on the thread count), until
 // the largest relative change of ψ in a sweep is below the tolerance. Budgets: max_expansions
-// counts voxel updates (sweeps × solved voxels), time_ms the wall time of the solve; a solve that
-// does not converge within either returns budget_exhausted saying how far it got. Descent:
-// steepest ascent of ln ψ over the 26 legal grid moves (the strict rule of the grid planners, so
-// each move keeps clearance ≥ r), strictly rising at every step — a stall is reported as no_path
-// with the voxel, never handed to another planner; collinear moves are merged and every segment is
-// checked with segment_clear. Then the streamline of ψ's trilinear gradient (RK4) from the exact
-// start, every step proven with segment_clear and rising in ψ, thinned where its points stay
-// within a tenth of a voxel of a clear chord; when it stalls the grid ascent is the answer. The
-// solution is cached per (goal voxel, radius): a new start inside a cached window costs only the
-// descent (stats.expanded = 0).
+// counts voxel updates (sweeps × solved voxels), time_ms the wall time of the query (the per-radius
+// set-up included, as for every grid planner; checked after each flood and before each sweep); a
+// solve that does not converge within either returns budget_exhausted saying how far it got.
+// Descent: steepest ascent of ln ψ over the 26 legal grid moves (the strict rule of the grid
+// planners, so each move keeps clearance ≥ r), strictly rising at every step — a stall is reported
+// as no_path with the voxel, never handed to another planner; collinear moves are merged and every
+// segment is checked with segment_clear. Then the streamline of ψ's trilinear gradient (RK4) from
+// the exact start, every step proven with segment_clear and rising in ψ, thinned where its points
+// stay within a tenth of a voxel of a clear chord; when it stalls the grid ascent is the answer.
+// The solution is cached per (goal voxel, radius): a new start inside a cached window costs only
+// the descent (stats.expanded = 0).
 #pragma once
 
 #include <cstdint>
