@@ -23,21 +23,23 @@
 // window, which the window grows until it contains the start); TBB over each colour's list (a
 // colour reads only the other colour, so the result does not depend on the thread count), until
 // the largest relative change of ψ in a sweep is below the tolerance. Budgets: max_expansions
-// counts voxel updates (sweeps × solved voxels), time_ms the wall time of the solve; a solve that
-// does not converge within either returns budget_exhausted saying how far it got. Descent:
-// steepest ascent of ln ψ over the 26 legal grid moves (the strict rule of the grid planners, so
-// each move keeps clearance ≥ r), strictly rising at every step — a stall is reported as no_path
-// with the voxel, never handed to another planner; collinear moves are merged and every segment is
-// checked with segment_clear. Then the streamline of ψ's trilinear gradient (RK4) from the exact
-// start, every step proven with segment_clear and rising in ψ, thinned where its points stay
-// within a tenth of a voxel of a clear chord; when it stalls the grid ascent is the answer. The
-// solution is cached per (goal voxel, radius): a new start inside a cached window costs only the
-// descent (stats.expanded = 0).
+// counts voxel updates (sweeps × solved voxels), time_ms the wall time of the query (the per-radius
+// set-up included, as for every grid planner; checked after each flood and before each sweep); a
+// solve that does not converge within either returns budget_exhausted saying how far it got.
+// Descent: steepest ascent of ln ψ over the 26 legal grid moves (the strict rule of the grid
+// planners, so each move keeps clearance ≥ r), strictly rising at every step — a stall is reported
+// as no_path with the voxel, never handed to another planner; collinear moves are merged and every
+// segment is checked with segment_clear. Then the streamline of ψ's trilinear gradient (RK4) from
+// the exact start, every step proven with segment_clear and rising in ψ, thinned where its points
+// stay within a tenth of a voxel of a clear chord; when it stalls the grid ascent is the answer.
+// The solution is cached per (goal voxel, radius): a new start inside a cached window costs only
+// the descent (stats.expanded = 0).
 #pragma once
 
 #include <cstdint>
 #include <deque>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -101,6 +103,14 @@ class HarmonicPlanner : public Planner {
   [[nodiscard]] double psi(const map::Index3& goal, double radius_m, const map::Index3& v) const;
   [[nodiscard]] double log10_psi(const map::Index3& goal, double radius_m,
                                  const map::Index3& v) const;
+  // The unit ascent direction of ψ at world point p (toward the goal, away from walls: the
+  // streamline's direction, from the trilinear interpolation of ψ) in the cached solution for
+  // (the voxel of `goal`, radius); nullopt when none is cached, p is outside its window or the
+  // gradient vanishes there. A solution is cached by any plan() whose solve converged, also when
+  // its descent failed. For the harmonic safeguard (pipeline/harmonic_guidance.hpp).
+  [[nodiscard]] std::optional<Eigen::Vector3d> ascent_direction(const Eigen::Vector3d& goal,
+                                                                double radius_m,
+                                                                const Eigen::Vector3d& p) const;
 
  private:
   struct Solution {
@@ -126,6 +136,10 @@ class HarmonicPlanner : public Planner {
   const Solution* solve(const PlanRequest& request, const GridSearch::PreparedQuery& query,
                         const map::Index3& start, const map::Index3& goal, PlanResult& result);
 
+  // ψ trilinearly interpolated between voxel centres at p (0 outside the solved set) and the unit
+  // vector of its gradient; false where the gradient vanishes.
+  bool sample(const Solution& s, const Eigen::Vector3d& p, Potential& value,
+              Eigen::Vector3d& direction) const;
   // The streamline from the request's start to its goal through `s`, thinned (see harmonic.cpp);
   // false, with report_.streamline_stop saying why, when it stalls.
   bool streamline(const Solution& s, const PlanRequest& request, std::int64_t max_steps,
