@@ -12,6 +12,7 @@
 #include <limits>
 #include <memory>
 
+#include "distance_field_internal.hpp"
 #include "distance_transform_simd.hpp"
 
 #ifdef __linux__
@@ -300,6 +301,11 @@ void advise_huge_pages([[maybe_unused]] float* data, [[maybe_unused]] std::int64
 }
 
 }  // namespace
+
+void detail::cube_distance_transform_into(const VoxelGrid& grid, UnknownPolicy policy,
+                                          bool blocked_outside, bool metres, float* out) {
+  cube_distance_transform(grid, policy, blocked_outside, metres, out);
+}
 
 std::vector<float> squared_cube_distance_transform(const VoxelGrid& grid, UnknownPolicy policy,
                                                    bool blocked_outside) {

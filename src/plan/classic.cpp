@@ -72,6 +72,24 @@ PlanResult ClassicPlanner::plan(const PlanRequest& request) {
     block_state_.assign(count, 0);
     visited_.assign(count, 0);
     query_ = 0;
+    block_state_generation_ = field.generation();
+  }
+  if (block_state_generation_ != field.generation()) {
+    // A map update: forget the blocks within the margin of the voxels that changed.
+    const map::VoxelBox changed = field.changed_since(block_state_generation_);
+    if (!changed.empty()) {
+      const map::Index3 m = map::Index3::Constant(options_.margin_voxels);
+      const map::Index3 lo = (changed.min - m).cwiseMax(map::Index3::Zero());
+      const map::Index3 hi = (changed.max + m).cwiseMin(grid.size() - map::Index3::Ones());
+      for (int z = lo.z(); z <= hi.z(); ++z) {
+        for (int y = lo.y(); y <= hi.y(); ++y) {
+          const auto row = static_cast<std::size_t>(grid.linear_index(map::Index3(lo.x(), y, z)));
+          std::fill_n(block_state_.begin() + static_cast<std::ptrdiff_t>(row), hi.x() - lo.x() + 1,
+                      std::uint8_t{0});
+        }
+      }
+    }
+    block_state_generation_ = field.generation();
   }
   if (++query_ == 0) {  // wrapped: clear once every 2³² queries
     std::fill(visited_.begin(), visited_.end(), 0U);

@@ -65,11 +65,17 @@ map::Index3 GridSearch::unpadded(std::int64_t padded) const {
 }
 
 const Traversability& GridSearch::traversability(double radius_m) {
+  if (by_radius_generation_ != field_.generation()) {
+    // The map changed: components can merge or split anywhere, so every radius is rebuilt.
+    by_radius_.clear();
+    by_radius_generation_ = field_.generation();
+  }
   auto& slot = by_radius_[radius_m];
   if (slot) return *slot;
   slot = std::make_unique<Traversability>();
   Traversability& t = *slot;
   t.radius_m = radius_m;
+  t.generation = field_.generation();
   const map::VoxelGrid& grid = field_.grid();
   const std::int64_t padded_count = stride_z_ * padded_size_.z();
   t.traversable.assign(static_cast<std::size_t>(padded_count) + kLegalMovesTail, 0);

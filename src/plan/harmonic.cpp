@@ -271,6 +271,10 @@ PlanResult HarmonicPlanner::plan(const PlanRequest& request) {
   const std::optional<GridSearch::PreparedQuery> prepared = grid_search_.prepare(request, result);
   if (!prepared) return result;
   const GridSearch::PreparedQuery& query = *prepared;
+  if (cache_generation_ != grid_search_.field().generation()) {
+    cache_.clear();  // solved on a map that has been updated since
+    cache_generation_ = grid_search_.field().generation();
+  }
   const map::Index3 start = grid_search_.unpadded(query.start_node);
   const map::Index3 goal = grid_search_.unpadded(query.goal_node);
   const Solution* s = find(goal, request.radius_m);

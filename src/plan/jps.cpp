@@ -503,9 +503,15 @@ JumpPointSearch::Cursor JumpPointSearch::cursor_at(std::int64_t node) const {
 void JumpPointSearch::bind(const Traversability& traversability, std::int64_t goal_node) {
   traversable_ = traversability.traversable.data();
   auto found = bit_rows_.find(&traversability);
+  // A rebuilt Traversability (after a map update) may reuse a freed one's address.
+  if (found != bit_rows_.end() && found->second->generation != traversability.generation) {
+    bit_rows_.erase(found);
+    found = bit_rows_.end();
+  }
   if (found == bit_rows_.end()) {
     // Built completely before it is kept, so a failed build leaves nothing half-made behind.
     auto rows = std::make_unique<BitRows>();
+    rows->generation = traversability.generation;
     try {
       const map::Index3 n = grid_search_.field().grid().size();
       detail::pack_bit_layouts(traversable_, n.x() + 2, n.y() + 2, n.z() + 2, kBitBias, rows->bits);

@@ -49,6 +49,10 @@ Eigen::Vector3d LazyThetaStar::centre(std::int64_t node) const {
 }
 
 const std::vector<std::uint8_t>& LazyThetaStar::free_cells(const Traversability& traversability) {
+  if (free_cells_generation_ != traversability.generation) {
+    free_cells_by_radius_.clear();  // the map was updated
+    free_cells_generation_ = traversability.generation;
+  }
   std::vector<std::uint8_t>& cells = free_cells_by_radius_[traversability.radius_m];
   if (!cells.empty()) return cells;
   const std::size_t n = traversability.component.size();

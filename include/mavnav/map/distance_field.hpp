@@ -34,6 +34,39 @@ namespace mavnav::map {
 // gigabytes). Map loading checks it against the memory limit before anything is allocated.
 double distance_transform_scratch_bytes(const Index3& size);
 
+// One voxel's new state in a batch of map changes.
+struct VoxelChange {
+  Index3 voxel;
+  VoxelState state;
+};
+
+// Voxels [min, max] (inclusive); empty when any min coordinate exceeds its max.
+struct VoxelBox {
+  Index3 min = Index3::Constant(1);
+  Index3 max = Index3::Zero();
+  [[nodiscard]] bool empty() const { return (min.array() > max.array()).any(); }
+  [[nodiscard]] std::int64_t voxel_count() const {
+    return empty() ? 0
+                   : std::int64_t{max.x() - min.x() + 1} * (max.y() - min.y() + 1) *
+                         (max.z() - min.z() + 1);
+  }
+  [[nodiscard]] bool contains(const Index3& v) const {
+    return (v.array() >= min.array()).all() && (v.array() <= max.array()).all();
+  }
+  // The smallest box holding both.
+  void extend(const VoxelBox& other);
+};
+
+// What one DistanceField::update did.
+struct FieldUpdate {
+  std::int64_t changed_states = 0;      // voxels whose state changed
+  std::int64_t changed_blocking = 0;    // of those, voxels that became blocked or unblocked
+  std::int64_t transformed_voxels = 0;  // voxels the local transforms covered (margins included)
+  int boxes = 0;                        // local transforms run
+  bool full_rebuild = false;            // the batch was cheaper (or only exact) as a full rebuild
+  VoxelBox changed;  // every voxel whose clearance may differ lies in this box (empty: none)
+};
+
 class DistanceField {
  public:
   // Computes the field; `grid` must outlive the field. Uses all cores (results do not depend on
@@ -42,6 +75,19 @@ class DistanceField {
 
   [[nodiscard]] const VoxelGrid& grid() const { return *grid_; }
   [[nodiscard]] UnknownPolicy policy() const { return policy_; }
+
+  // Applies `changes` in order (a later change of the same voxel wins) to `grid`, which must be
+  // the grid this field was built on, and updates the field locally. Throws mavnav::Error
+  // (kBadInput) before changing anything when `grid` is another grid or a change lies outside it.
+  // Afterwards centre_clearances() equals DistanceField(grid, policy()) bit for bit.
+  FieldUpdate update(VoxelGrid& grid, std::span<const VoxelChange> changes);
+  // 0 after construction; +1 after every update() that changed a voxel's state.
+  [[nodiscard]] std::uint64_t generation() const { return generation_; }
+  // Where clearances may have changed since the field had `generation`: the union of the boxes
+  // of the updates after it (kept for the last kHistory updates); the whole grid when that is
+  // further back. Empty when generation == generation().
+  [[nodiscard]] VoxelBox changed_since(std::uint64_t generation) const;
+  static constexpr std::size_t kHistory = 64;
 
   [[nodiscard]] float centre_clearance(std::int64_t linear) const { return centre_[linear]; }
   [[nodiscard]] float centre_clearance(const Index3& v) const {
@@ -82,10 +128,26 @@ class DistanceField {
   template <typename Visitor>
   void walk_cells(const Eigen::Vector3d& a, const Eigen::Vector3d& b, Visitor&& visit) const;
 
+  // Recomputes the field for one group of voxels that became blocked (`inserted`) or unblocked,
+  // their states already set; false (nothing written) when the group is better left to a full
+  // rebuild.
+  bool update_locally(std::span<const std::int64_t> changed, bool inserted, FieldUpdate& report);
+  // The box of the voxels whose clearance the group `changed` (states not yet set) may change;
+  // false when the flood that finds them grows beyond a quarter of the grid.
+  bool affected_box(std::span<const std::int64_t> changed, VoxelBox& affected);
+  void rebuild();
+
   const VoxelGrid* grid_;
   UnknownPolicy policy_;
   std::int64_t count_;
   std::unique_ptr<float[]> centre_;
+  std::uint64_t generation_ = 0;
+  std::vector<VoxelBox> history_;  // changed box of generation g at history_[(g - 1) % kHistory]
+  // Whether some finite clearance reaches kExactVoxels (checked on the first update): there the
+  // full transform's float intermediates may round, so only full rebuilds reproduce it.
+  bool range_checked_ = false;
+  bool beyond_exact_range_ = false;
+  std::vector<std::uint64_t> flood_marks_;  // one bit per voxel, all clear between updates
 };
 
 // The distance transform itself: squared distances, in voxel units, from each voxel centre to the

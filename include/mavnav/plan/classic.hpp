@@ -68,8 +68,9 @@ class ClassicPlanner : public Planner {
 
   GridSearch grid_search_;
   ClassicOptions options_;
-  std::vector<std::uint8_t> block_state_;  // 0 = not computed, 1 = free, 2 = blocked
-  std::vector<std::uint32_t> visited_;     // stamp = query number
+  std::vector<std::uint8_t> block_state_;     // 0 = not computed, 1 = free, 2 = blocked
+  std::uint64_t block_state_generation_ = 0;  // the field's generation block_state_ is valid for
+  std::vector<std::uint32_t> visited_;        // stamp = query number
   std::uint32_t query_ = 0;
 };
 

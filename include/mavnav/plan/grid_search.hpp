@@ -32,6 +32,9 @@ namespace mavnav::plan {
 // Traversable voxels and their connected components for one radius (padded layout).
 struct Traversability {
   double radius_m = 0.0;
+  // DistanceField::generation() it was built from: caches derived from it (jps's bit rows,
+  // theta's free cells) compare it to know they are stale.
+  std::uint64_t generation = 0;
   // 0/1 per padded voxel, followed by kLegalMovesTail zero bytes (for legal_moves()).
   std::vector<std::uint8_t> traversable;
   std::vector<std::int32_t> component;  // 0 = not traversable; one per padded voxel
@@ -456,6 +459,8 @@ class GridSearch : public Planner {
   // Padded-grid helpers (public for tests and other grid planners).
   [[nodiscard]] std::int64_t padded_index(const map::Index3& v) const;
   [[nodiscard]] map::Index3 unpadded(std::int64_t padded) const;
+  // Built on first use per radius and kept until the field's generation changes (an update of
+  // the map): then every radius is rebuilt on its next use, so no query sees a stale one.
   const Traversability& traversability(double radius_m);
 
   // The steps every grid planner shares. prepare() validates the query, resolves start and goal to
@@ -519,6 +524,7 @@ class GridSearch : public Planner {
   std::uint64_t inverse_y_ = 0;  // ceil(2⁶⁴ / stride), for unpadded()
   std::uint64_t inverse_z_ = 0;
   std::map<double, std::unique_ptr<Traversability>> by_radius_;
+  std::uint64_t by_radius_generation_ = 0;  // the field's generation by_radius_ was built at
   // Search workspace, reused across queries.
   ZeroedBuffer<std::uint32_t> state_;  // tag << kParentBits | parent move
   ZeroedBuffer<std::uint64_t> g_;      // cost units; valid where the tag says seen this query

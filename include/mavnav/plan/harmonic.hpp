@@ -137,6 +137,7 @@ class HarmonicPlanner : public Planner {
   std::int64_t stride_z_ = 0;
   GridMoves moves_;
   std::deque<std::unique_ptr<Solution>> cache_;
+  std::uint64_t cache_generation_ = 0;  // the field's generation the cached solutions are for
   SolveReport report_;
 };
 

@@ -87,6 +87,7 @@ class JumpPointSearch : public Planner {
   // per straight direction s = 2·axis + (1 if negative), in its axis's layout, forced[s]: the
   // voxels with a forced neighbour when entered along s.
   struct BitRows {
+    std::uint64_t generation = 0;  // of the Traversability they were packed from
     std::array<std::vector<std::uint64_t>, 3> bits;
     std::array<std::vector<std::uint64_t>, 6> forced;
     // Whether each ray from a voxel stops (no goal, no limit): for the straight direction slot

@@ -125,6 +125,7 @@ class LazyThetaStar : public Planner {
   std::int64_t stride_z_ = 0;
   GridMoves moves_;
   std::map<double, std::vector<std::uint8_t>> free_cells_by_radius_;
+  std::uint64_t free_cells_generation_ = 0;  // the field's generation they were built at
 
   // Search workspace, reused across queries (tagged, never cleared per query).
   ZeroedBuffer<std::uint32_t> state_;

@@ -1,0 +1,395 @@
+// Incremental updates of the distance field: the same exact transform, run on the boxes where
+// clearances can change. Why a box transform and not a brushfire (Lau et al. 2013): propagating
+// nearest obstacles between neighbours is not exact on every lattice configuration, and the
+// guarantee here is bit-for-bit equality with a full rebuild (docs/map.md, "Incremental updates").
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <limits>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "distance_field_internal.hpp"
+#include "mavnav/core/error.hpp"
+#include "mavnav/map/distance_field.hpp"
+
+namespace mavnav::map {
+
+void VoxelBox::extend(const VoxelBox& other) {
+  if (other.empty()) return;
+  if (empty()) {
+    *this = other;
+    return;
+  }
+  min = min.cwiseMin(other.min);
+  max = max.cwiseMax(other.max);
+}
+
+namespace {
+
+// Changes are grouped by bricks of this many voxels per axis when separate local transforms
+// cost less than one over their common box (changes scattered over a scan's frustum).
+constexpr int kUpdateBrick = 16;
+// Squared distances stay below 2²² voxel² (exact in float, as every intermediate of the full
+// transform then is) for clearances below 2048 voxels; from this clearance on, leave it to a
+// full rebuild, whose own roundings a local transform need not reproduce.
+constexpr double kExactVoxels = 2000.0;
+// 3·√3/2 (the star-shape argument of affected_box), rounded up.
+constexpr double kFloodSlack = 2.6;
+
+// An upper bound, in voxels, of the true clearance behind a stored one (rounded toward zero to
+// float: < 2⁻²³ relative below the truth, and the division adds one more rounding).
+double voxels_at_most(float metres, double inverse_res) {
+  return double(metres) * inverse_res * (1.0 + 1e-6) + 1e-6;
+}
+
+VoxelBox grown_box(const VoxelBox& box, double margin, const Index3& n) {
+  // A margin beyond the grid's extent (or +inf) is the whole grid.
+  const int m = margin >= double(n.maxCoeff()) ? n.maxCoeff() : static_cast<int>(margin);
+  VoxelBox out;
+  out.min = (box.min - Index3::Constant(m)).cwiseMax(Index3::Zero());
+  out.max = (box.max + Index3::Constant(m)).cwiseMin(n - Index3::Ones());
+  return out;
+}
+
+bool covers_grid(const VoxelBox& box, const Index3& n) {
+  return box.min == Index3::Zero() && box.max == n - Index3::Ones();
+}
+
+// Largest value of `values` over the voxels of `box` (grid-sized layout).
+template <typename Value>
+float box_max(const float* values, const Index3& n, const VoxelBox& box, Value&& value_of) {
+  float best = 0.0F;
+  for (int z = box.min.z(); z <= box.max.z(); ++z) {
+    for (int y = box.min.y(); y <= box.max.y(); ++y) {
+      const std::int64_t row = (std::int64_t{z} * n.y() + y) * n.x();
+      for (int x = box.min.x(); x <= box.max.x(); ++x) {
+        best = std::max(best, value_of(values, row + x));
+      }
+    }
+  }
+  return best;
+}
+
+}  // namespace
+
+VoxelBox DistanceField::changed_since(std::uint64_t generation) const {
+  VoxelBox all;
+  all.min = Index3::Zero();
+  all.max = grid_->size() - Index3::Ones();
+  if (generation == generation_) return {};
+  if (generation > generation_ || generation_ - generation > kHistory) return all;
+  VoxelBox out;
+  for (std::uint64_t g = generation + 1; g <= generation_; ++g) {
+    out.extend(history_[(g - 1) % kHistory]);
+  }
+  return out;
+}
+
+void DistanceField::rebuild() {
+  detail::cube_distance_transform_into(*grid_, policy_, policy_ == UnknownPolicy::kOccupied, true,
+                                       centre_.get());
+  const double limit = kExactVoxels * grid_->resolution();
+  beyond_exact_range_ = false;
+  for (std::int64_t i = 0; i < count_; ++i) {
+    const float c = centre_[i];
+    if (c != std::numeric_limits<float>::infinity() && c >= limit) {
+      beyond_exact_range_ = true;
+      break;
+    }
+  }
+  range_checked_ = true;
+}
+
+bool DistanceField::affected_box(std::span<const std::int64_t> changed, VoxelBox& affected) {
+  // For a changed voxel c and a direction u, h(t) = clr(c + t·u) − t never increases (the old
+  // clearance clr is 1-Lipschitz). A voxel v whose clearance changes has its nearest cube, old or
+  // new, at c: clr(v) ≥ dist(v, cube c) ≥ |v − c| − √3/2, so h > −√3/2 all along the segment
+  // c → v, and the voxels w nearest to its points (a 26-connected chain from c to v) keep
+  // clr(w) ≥ |w − c| − 3√3/2 ≥ dist(w, box of the group) − 3√3/2. The flood from the group over
+  // such voxels therefore reaches every voxel that can change.
+  const VoxelGrid& grid = *grid_;
+  const Index3& n = grid.size();
+  const double inverse_res = 1.0 / grid.resolution();
+  VoxelBox group;
+  std::vector<Index3> queue;
+  queue.reserve(changed.size());
+  if (flood_marks_.empty()) flood_marks_.assign(static_cast<std::size_t>(count_ / 64 + 1), 0);
+  const auto mark = [&](std::int64_t i) {
+    std::uint64_t& word = flood_marks_[static_cast<std::size_t>(i >> 6)];
+    const std::uint64_t bit = std::uint64_t{1} << (i & 63);
+    const bool fresh = (word & bit) == 0;
+    word |= bit;
+    return fresh;
+  };
+  for (const std::int64_t linear : changed) {
+    const Index3 v = grid.index_from_linear(linear);
+    group.extend(VoxelBox{v, v});
+    if (mark(linear)) queue.push_back(v);
+  }
+  affected = group;
+  const std::size_t limit = static_cast<std::size_t>(count_ / 4);
+  bool overflow = false;
+  for (std::size_t head = 0; head < queue.size() && !overflow; ++head) {
+    const Index3 w = queue[head];
+    for (int dz = -1; dz <= 1; ++dz) {
+      for (int dy = -1; dy <= 1; ++dy) {
+        for (int dx = -1; dx <= 1; ++dx) {
+          const Index3 u = w + Index3(dx, dy, dz);
+          if (!grid.contains(u)) continue;
+          const std::int64_t linear = grid.linear_index(u);
+          if ((flood_marks_[static_cast<std::size_t>(linear >> 6)] >> (linear & 63) & 1U) != 0) {
+            continue;
+          }
+          const Eigen::Vector3d gap =
+              (group.min - u).cwiseMax(u - group.max).cwiseMax(Index3::Zero()).cast<double>();
+          const double reach = voxels_at_most(centre_[linear], inverse_res) + kFloodSlack;
+          if (reach * reach < gap.squaredNorm()) continue;
+          mark(linear);
+          queue.push_back(u);
+          affected.extend(VoxelBox{u, u});
+        }
+      }
+    }
+    overflow = queue.size() > limit;
+  }
+  for (const Index3& v : queue) {
+    const std::int64_t linear = grid.linear_index(v);
+    flood_marks_[static_cast<std::size_t>(linear >> 6)] &= ~(std::uint64_t{1} << (linear & 63));
+  }
+  (void)n;
+  return !overflow;
+}
+
+bool DistanceField::update_locally(std::span<const std::int64_t> changed, bool inserted,
+                                   FieldUpdate& report) {
+  const VoxelGrid& grid = *grid_;
+  const Index3& n = grid.size();
+  const double inverse_res = 1.0 / grid.resolution();
+  const float* const old = centre_.get();
+  const auto old_voxels = [&](const float* values, std::int64_t i) {
+    return static_cast<float>(voxels_at_most(values[i], inverse_res));
+  };
+  VoxelBox affected;
+  if (!affected_box(changed, affected)) return false;
+
+  // Insertions: the new clearance is min(old, distance to the inserted cubes), and that distance
+  // is exact from a transform over the affected box with only the inserted voxels blocked (all of
+  // them lie in it). Removals: the transform over the affected box grown by m2, with the grid's
+  // blocked voxels there (and, under kOccupied, a blocked layer where the box meets the grid's
+  // border, as the full transform's blocked outside). Obstacles beyond the grown box are at
+  // least m2 + ½ voxel from every affected centre, so a result at most that is exact; otherwise
+  // grow by the result (an upper bound of the truth) and transform again.
+  double reach = inserted ? 0.0 : std::ceil(double(box_max(old, n, affected, old_voxels))) + 1.0;
+  std::vector<float> local;
+  for (;;) {
+    const VoxelBox window = inserted ? affected : grown_box(affected, reach, n);
+    const bool whole = inserted || covers_grid(window, n);
+    if (window.voxel_count() * 2 > count_) return false;
+    const bool pad = !inserted && policy_ == UnknownPolicy::kOccupied;
+    Index3 low_pad = Index3::Zero();
+    Index3 high_pad = Index3::Zero();
+    for (int a = 0; a < 3; ++a) {
+      low_pad[a] = pad && window.min[a] == 0 ? 1 : 0;
+      high_pad[a] = pad && window.max[a] == n[a] - 1 ? 1 : 0;
+    }
+    const Index3 size = window.max - window.min + Index3::Ones() + low_pad + high_pad;
+    const Index3 offset = window.min - low_pad;
+    VoxelGrid sub(size, grid.resolution(),
+                  grid.origin() + offset.cast<double>() * grid.resolution(),
+                  inserted ? VoxelState::kFree : VoxelState::kOccupied);
+    if (inserted) {
+      for (const std::int64_t linear : changed) {
+        sub.set_state(grid.index_from_linear(linear) - offset, VoxelState::kOccupied);
+      }
+    } else {
+      const VoxelState* const source = grid.states().data();
+      VoxelState* const target = sub.states().data();
+      const int row_length = window.max.x() - window.min.x() + 1;
+      for (int z = window.min.z(); z <= window.max.z(); ++z) {
+        for (int y = window.min.y(); y <= window.max.y(); ++y) {
+          std::memcpy(target + sub.linear_index(Index3(window.min.x(), y, z) - offset),
+                      source + grid.linear_index({window.min.x(), y, z}),
+                      static_cast<std::size_t>(row_length));
+        }
+      }
+    }
+    local.resize(static_cast<std::size_t>(sub.voxel_count()));
+    detail::cube_distance_transform_into(sub, inserted ? UnknownPolicy::kFree : policy_, false,
+                                         true, local.data());
+    report.transformed_voxels += sub.voxel_count();
+    ++report.boxes;
+    // The new values of the affected box, in the window's layout.
+    const VoxelBox inside{affected.min - offset, affected.max - offset};
+    if (inserted) {
+      for (int z = affected.min.z(); z <= affected.max.z(); ++z) {
+        for (int y = affected.min.y(); y <= affected.max.y(); ++y) {
+          float* from = local.data() + sub.linear_index(Index3(affected.min.x(), y, z) - offset);
+          const float* was = old + grid.linear_index({affected.min.x(), y, z});
+          for (int x = 0; x <= affected.max.x() - affected.min.x(); ++x) {
+            from[x] = std::min(from[x], was[x]);
+          }
+        }
+      }
+    }
+    const float highest =
+        box_max(local.data(), size, inside, [&](const float* values, std::int64_t i) {
+          return values[i] == std::numeric_limits<float>::infinity()
+                     ? values[i]
+                     : static_cast<float>(voxels_at_most(values[i], inverse_res));
+        });
+    if (highest != std::numeric_limits<float>::infinity() && double(highest) >= kExactVoxels) {
+      return false;
+    }
+    if (whole || double(highest) <= reach + 0.5 - 1e-3) {
+      for (int z = affected.min.z(); z <= affected.max.z(); ++z) {
+        for (int y = affected.min.y(); y <= affected.max.y(); ++y) {
+          const float* from =
+              local.data() + sub.linear_index(Index3(affected.min.x(), y, z) - offset);
+          float* to = centre_.get() + grid.linear_index({affected.min.x(), y, z});
+          std::copy_n(from, affected.max.x() - affected.min.x() + 1, to);
+        }
+      }
+      report.changed.extend(affected);
+      return true;
+    }
+    reach = std::max(reach + 1.0, std::ceil(double(highest)) + 1.0);
+  }
+}
+
+FieldUpdate DistanceField::update(VoxelGrid& grid, std::span<const VoxelChange> changes) {
+  if (&grid != grid_) {
+    throw Error(ErrorKind::kBadInput,
+                "distance field update: the grid given is not the one the field was built on");
+  }
+  for (const VoxelChange& change : changes) {
+    if (!grid.contains(change.voxel)) {
+      throw Error(ErrorKind::kBadInput,
+                  "distance field update: voxel (" + std::to_string(change.voxel.x()) + ", " +
+                      std::to_string(change.voxel.y()) + ", " + std::to_string(change.voxel.z()) +
+                      ") lies outside the grid");
+    }
+    if (static_cast<std::uint8_t>(change.state) > static_cast<std::uint8_t>(VoxelState::kUnknown)) {
+      throw Error(ErrorKind::kBadInput, "distance field update: invalid voxel state " +
+                                            std::to_string(static_cast<int>(change.state)));
+    }
+  }
+  // The last change of each voxel, in voxel order.
+  std::vector<std::pair<std::int64_t, std::uint32_t>> order(changes.size());
+  for (std::size_t i = 0; i < changes.size(); ++i) {
+    order[i] = {grid.linear_index(changes[i].voxel), static_cast<std::uint32_t>(i)};
+  }
+  std::sort(order.begin(), order.end());
+  FieldUpdate report;
+  struct Blocking {
+    std::int64_t brick;
+    std::int64_t linear;
+    VoxelState state;
+  };
+  std::vector<Blocking> blocking;
+  const Index3 bricks = (grid.size().array() + kUpdateBrick - 1) / kUpdateBrick;
+  for (std::size_t i = 0; i < order.size(); ++i) {
+    if (i + 1 < order.size() && order[i + 1].first == order[i].first) continue;
+    const std::int64_t linear = order[i].first;
+    const VoxelState next = changes[order[i].second].state;
+    const VoxelState now = grid.state(linear);
+    if (now == next) continue;
+    ++report.changed_states;
+    if (VoxelGrid::blocks(now, policy_) == VoxelGrid::blocks(next, policy_)) {
+      grid.set_state(linear, next);
+      continue;
+    }
+    const Index3 v = grid.index_from_linear(linear);
+    const Index3 b = v / kUpdateBrick;
+    blocking.push_back(
+        {(std::int64_t{b.z()} * bricks.y() + b.y()) * bricks.x() + b.x(), linear, next});
+  }
+  if (report.changed_states == 0) return report;
+  report.changed_blocking = static_cast<std::int64_t>(blocking.size());
+  ++generation_;
+  if (history_.size() < kHistory) history_.resize(kHistory);
+  if (!blocking.empty()) {
+    if (!range_checked_) {
+      const double limit = kExactVoxels * grid.resolution();
+      for (std::int64_t i = 0; i < count_ && !beyond_exact_range_; ++i) {
+        const float c = centre_[i];
+        beyond_exact_range_ = c != std::numeric_limits<float>::infinity() && c >= limit;
+      }
+      range_checked_ = true;
+    }
+    // Removals first, then insertions: each step leaves the field equal to a rebuild of the grid
+    // at that point, so the end result is too.
+    std::stable_sort(blocking.begin(), blocking.end(), [&](const Blocking& a, const Blocking& b) {
+      const bool a_in = VoxelGrid::blocks(a.state, policy_);
+      const bool b_in = VoxelGrid::blocks(b.state, policy_);
+      return a_in != b_in ? b_in : a.brick < b.brick;
+    });
+    // Groups: one per brick, or all of a kind in one when one transform over their common box
+    // is estimated cheaper (margins ~ the clearances around the changes).
+    const double inverse_res = 1.0 / grid.resolution();
+    std::vector<std::size_t> group_end;
+    for (std::size_t kind_begin = 0; kind_begin < blocking.size();) {
+      const bool inserted = VoxelGrid::blocks(blocking[kind_begin].state, policy_);
+      std::size_t kind_end = kind_begin;
+      while (kind_end < blocking.size() &&
+             VoxelGrid::blocks(blocking[kind_end].state, policy_) == inserted) {
+        ++kind_end;
+      }
+      std::vector<std::size_t> ends;
+      double separate = 0.0;
+      VoxelBox all;
+      double all_margin = 0.0;
+      for (std::size_t i = kind_begin; i < kind_end;) {
+        std::size_t j = i;
+        VoxelBox box;
+        double margin = 0.0;
+        for (; j < kind_end && blocking[j].brick == blocking[i].brick; ++j) {
+          const Index3 v = grid.index_from_linear(blocking[j].linear);
+          box.extend(VoxelBox{v, v});
+          margin = std::max(margin, voxels_at_most(centre_[blocking[j].linear], inverse_res));
+        }
+        margin = std::min(margin, double(grid.size().maxCoeff())) + 4.0;
+        const Eigen::Array3d extent =
+            (box.max - box.min).cast<double>().array() + 1.0 + 4.0 * margin;
+        separate += extent.prod();
+        all.extend(box);
+        all_margin = std::max(all_margin, margin);
+        ends.push_back(j);
+        i = j;
+      }
+      const Eigen::Array3d extent =
+          (all.max - all.min).cast<double>().array() + 1.0 + 4.0 * all_margin;
+      if (extent.prod() <= separate) ends.assign(1, kind_end);
+      group_end.insert(group_end.end(), ends.begin(), ends.end());
+      kind_begin = kind_end;
+    }
+    std::vector<std::int64_t> group;
+    std::size_t begin = 0;
+    bool full = beyond_exact_range_;
+    for (std::size_t g = 0; g < group_end.size() && !full; ++g) {
+      group.clear();
+      for (std::size_t i = begin; i < group_end[g]; ++i) {
+        grid.set_state(blocking[i].linear, blocking[i].state);
+        group.push_back(blocking[i].linear);
+      }
+      const bool inserted = VoxelGrid::blocks(blocking[begin].state, policy_);
+      begin = group_end[g];
+      full = !update_locally(group, inserted, report);
+    }
+    if (full) {
+      for (std::size_t i = begin; i < blocking.size(); ++i) {
+        grid.set_state(blocking[i].linear, blocking[i].state);
+      }
+      rebuild();
+      report.full_rebuild = true;
+      report.transformed_voxels += count_;
+      report.changed = VoxelBox{Index3::Zero(), grid.size() - Index3::Ones()};
+    }
+  }
+  history_[(generation_ - 1) % kHistory] = report.changed;
+  return report;
+}
+
+}  // namespace mavnav::map
