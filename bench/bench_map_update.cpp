@@ -104,10 +104,15 @@ std::vector<Eigen::Vector3d> depth_scan(const VoxelGrid& truth, const Eigen::Vec
                                 std::sin(el));
       Eigen::Vector3d end = sensor + dir * (kMaxRange + 1.0);
       // Steps of a third of a voxel: fine enough for a simulated sensor.
+      const Eigen::Vector3d u0 = (sensor - truth.origin()) / res;
+      const Index3& n = truth.size();
       for (double t = kMinRange; t <= kMaxRange; t += res / 3.0) {
-        const Eigen::Vector3d p = sensor + t * dir;
-        if (occupied_at(truth, p)) {
-          end = p;
+        const Eigen::Vector3d u = u0 + (t / res) * dir;
+        if ((u.array() < 0.0).any()) continue;
+        const Index3 v(static_cast<int>(u.x()), static_cast<int>(u.y()), static_cast<int>(u.z()));
+        if (v.x() >= n.x() || v.y() >= n.y() || v.z() >= n.z()) continue;
+        if (truth.state(v) == VoxelState::kOccupied) {
+          end = sensor + t * dir;
           break;
         }
       }

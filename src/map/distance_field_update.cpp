@@ -118,38 +118,64 @@ bool DistanceField::affected_box(std::span<const std::int64_t> changed, VoxelBox
   queue.reserve(changed.size());
   if (flood_marks_.empty()) flood_marks_.assign(static_cast<std::size_t>(count_ / 64 + 1), 0);
   const auto mark = [&](std::int64_t i) {
-    std::uint64_t& word = flood_marks_[static_cast<std::size_t>(i >> 6)];
-    const std::uint64_t bit = std::uint64_t{1} << (i & 63);
-    const bool fresh = (word & bit) == 0;
-    word |= bit;
-    return fresh;
+    flood_marks_[static_cast<std::size_t>(i >> 6)] |= std::uint64_t{1} << (i & 63);
   };
   for (const std::int64_t linear : changed) {
     const Index3 v = grid.index_from_linear(linear);
     group.extend(VoxelBox{v, v});
-    if (mark(linear)) queue.push_back(v);
+  }
+  // Every voxel of the group's box passes the test (distance 0): the flood starts from the box's
+  // surface and never enters it again.
+  for (int z = group.min.z(); z <= group.max.z(); ++z) {
+    for (int y = group.min.y(); y <= group.max.y(); ++y) {
+      const bool face =
+          z == group.min.z() || z == group.max.z() || y == group.min.y() || y == group.max.y();
+      const int step = face ? 1 : std::max(1, group.max.x() - group.min.x());
+      for (int x = group.min.x(); x <= group.max.x(); x += step) queue.emplace_back(x, y, z);
+    }
   }
   affected = group;
   const std::size_t limit = static_cast<std::size_t>(count_ / 4);
   bool overflow = false;
+  const std::int64_t stride_y = n.x();
+  const std::int64_t stride_z = std::int64_t{n.x()} * n.y();
+  // reach(w) = the bound of clr(w) in voxels (voxels_at_most) + the slack, as one multiply-add.
+  const double scale = inverse_res * (1.0 + 1e-6);
+  const double offset = 1e-6 + kFloodSlack;
   for (std::size_t head = 0; head < queue.size() && !overflow; ++head) {
     const Index3 w = queue[head];
-    for (int dz = -1; dz <= 1; ++dz) {
-      for (int dy = -1; dy <= 1; ++dy) {
-        for (int dx = -1; dx <= 1; ++dx) {
-          const Index3 u = w + Index3(dx, dy, dz);
-          if (!grid.contains(u)) continue;
-          const std::int64_t linear = grid.linear_index(u);
+    const std::int64_t at = grid.linear_index(w);
+    // Squared distance to the group's box along each axis, for the offsets −1, 0, +1.
+    double gap[3][3];
+    int lo[3];
+    int hi[3];
+    for (int a = 0; a < 3; ++a) {
+      for (int d = -1; d <= 1; ++d) {
+        const int c = w[a] + d;
+        const int e = std::max({group.min[a] - c, c - group.max[a], 0});
+        gap[a][d + 1] = double(e) * double(e);
+      }
+      lo[a] = w[a] > 0 ? -1 : 0;
+      hi[a] = w[a] < n[a] - 1 ? 1 : 0;
+    }
+    for (int dz = lo[2]; dz <= hi[2]; ++dz) {
+      for (int dy = lo[1]; dy <= hi[1]; ++dy) {
+        const double gap_yz = gap[1][dy + 1] + gap[2][dz + 1];
+        const std::int64_t row = at + dy * stride_y + dz * stride_z;
+        for (int dx = lo[0]; dx <= hi[0]; ++dx) {
+          const std::int64_t linear = row + dx;
+          const double gap2 = gap_yz + gap[0][dx + 1];
+          if (gap2 == 0.0) continue;  // inside the group's box
           if ((flood_marks_[static_cast<std::size_t>(linear >> 6)] >> (linear & 63) & 1U) != 0) {
             continue;
           }
-          const Eigen::Vector3d gap =
-              (group.min - u).cwiseMax(u - group.max).cwiseMax(Index3::Zero()).cast<double>();
-          const double reach = voxels_at_most(centre_[linear], inverse_res) + kFloodSlack;
-          if (reach * reach < gap.squaredNorm()) continue;
+          const double reach = double(centre_[linear]) * scale + offset;
+          if (reach * reach < gap2) continue;
           mark(linear);
+          const Index3 u = w + Index3(dx, dy, dz);
           queue.push_back(u);
-          affected.extend(VoxelBox{u, u});
+          affected.min = affected.min.cwiseMin(u);
+          affected.max = affected.max.cwiseMax(u);
         }
       }
     }
@@ -159,7 +185,6 @@ bool DistanceField::affected_box(std::span<const std::int64_t> changed, VoxelBox
     const std::int64_t linear = grid.linear_index(v);
     flood_marks_[static_cast<std::size_t>(linear >> 6)] &= ~(std::uint64_t{1} << (linear & 63));
   }
-  (void)n;
   return !overflow;
 }
 

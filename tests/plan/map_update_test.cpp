@@ -62,7 +62,7 @@ TEST(MapUpdate, NoPlannerUsesACacheOfTheOldMap) {
     request.start = grid.centre(Index3(4, 10, 3));
     request.goal = grid.centre(Index3(25, 10, 3));
     request.radius_m = 0.2;
-    request.budget.time_ms = 5000.0;
+    request.budget.time_ms = required(name) ? 5000.0 : 500.0;
     const auto check_path = [&](const PlanResult& result, double y_lo, double y_hi) {
       for (std::size_t i = 1; i < result.waypoints.size(); ++i) {
         EXPECT_TRUE(
@@ -75,7 +75,9 @@ TEST(MapUpdate, NoPlannerUsesACacheOfTheOldMap) {
     };
 
     const PlanResult first = planner->plan(request);
-    if (required(name)) ASSERT_EQ(first.status, PlanStatus::kOk) << first.reason;
+    if (required(name)) {
+      ASSERT_EQ(first.status, PlanStatus::kOk) << first.reason;
+    }
     if (first.status == PlanStatus::kOk) check_path(first, 1.5, 4.5);
 
     // Close the doorway, open one at y ∈ [6, 9) m.
@@ -84,14 +86,18 @@ TEST(MapUpdate, NoPlannerUsesACacheOfTheOldMap) {
     changes.insert(changes.end(), open.begin(), open.end());
     field.update(grid, changes);
     const PlanResult second = planner->plan(request);
-    if (required(name)) ASSERT_EQ(second.status, PlanStatus::kOk) << second.reason;
+    if (required(name)) {
+      ASSERT_EQ(second.status, PlanStatus::kOk) << second.reason;
+    }
     if (second.status == PlanStatus::kOk) check_path(second, 6.0, 9.0);
 
     // Close it too: the goal is unreachable.
     field.update(grid, doorway(12, 17, VoxelState::kOccupied, n.z()));
     const PlanResult third = planner->plan(request);
     EXPECT_NE(third.status, PlanStatus::kOk) << "a path through a closed doorway";
-    if (required(name)) EXPECT_EQ(third.status, PlanStatus::kNoPath) << third.reason;
+    if (required(name)) {
+      EXPECT_EQ(third.status, PlanStatus::kNoPath) << third.reason;
+    }
   }
 }
 
