@@ -19,7 +19,8 @@
 // rebuild), changes_median (voxel changes per scan), field_bytes_per_known (grid byte + float per
 // voxel of the bounding box over the known voxels after the flight), astar_bytes_per_known (adds
 // GridSearch's traversability and components for one radius), astar_rebuild_ms (GridSearch
-// rebuilding them after an update, which it does lazily on its next query).
+// rebuilding them after an update, which it does lazily on its next query), transformed_median
+// and transformed_max (voxels the local transforms covered per scan, margins included).
 // The campus map is looked up in $MAVNAV_SHARED_DATA, else ../shared/data; absent, it is skipped.
 #include <benchmark/benchmark.h>
 
@@ -183,6 +184,7 @@ void flight_updates(benchmark::State& state, const std::string& map_name, bool e
     std::vector<double> update_ms;
     std::vector<double> scan_ms;
     std::vector<double> changes;
+    std::vector<double> transformed;
     int local = 0;
     for (const auto& [sensor, yaw] : poses) {
       const std::vector<Eigen::Vector3d> points = depth_scan(*truth, sensor, yaw);
@@ -193,6 +195,7 @@ void flight_updates(benchmark::State& state, const std::string& map_name, bool e
       const mavnav::map::FieldUpdate report = field.update(grid, batch);
       update_ms.push_back(ms_since(t0));
       changes.push_back(double(batch.size()));
+      transformed.push_back(double(report.transformed_voxels));
       if (!report.full_rebuild) ++local;
     }
     std::vector<double> rebuild_ms;
@@ -223,6 +226,8 @@ void flight_updates(benchmark::State& state, const std::string& map_name, bool e
     state.counters["local_share"] = double(local) / double(poses.size());
     state.counters["changes_median"] = quantile(changes, 0.5);
     state.counters["changes_max"] = quantile(changes, 1.0);
+    state.counters["transformed_median"] = quantile(transformed, 0.5);
+    state.counters["transformed_max"] = quantile(transformed, 1.0);
     state.counters["known_voxels"] = known;
     state.counters["field_bytes_per_known"] = field_bytes / known;
     state.counters["astar_bytes_per_known"] = (field_bytes + astar_bytes) / known;
@@ -230,7 +235,54 @@ void flight_updates(benchmark::State& state, const std::string& map_name, bool e
   }
 }
 
+// What a brick layout would hold: bricks of b³ voxels allocated where a voxel is known (free or
+// occupied), each with a state byte and a float clearance per voxel plus a 16-byte hash entry,
+// against the dense layout's 5 bytes per voxel of the bounding box. Counters: bytes per known
+// voxel, dense and with bricks of 8³ and 16³, and the share of allocated brick voxels that are
+// known.
+void brick_occupancy(benchmark::State& state, const std::string& map_name) {
+  const VoxelGrid* truth = truth_of(map_name);
+  if (truth == nullptr) {
+    state.SkipWithError(("map not found: " + map_path(map_name).string()).c_str());
+    return;
+  }
+  for (auto _ : state) {
+    const Index3& n = truth->size();
+    const mavnav::map::VoxelCounts counts = truth->counts();
+    const double known = double(counts.free + counts.occupied);
+    state.counters["known_voxels"] = known;
+    state.counters["dense_bytes_per_known"] = 5.0 * double(truth->voxel_count()) / known;
+    for (const int b : {8, 16}) {
+      const Index3 bricks = (n.array() + b - 1) / b;
+      std::vector<std::uint8_t> used(
+          static_cast<std::size_t>(std::int64_t{bricks.x()} * bricks.y() * bricks.z()), 0);
+      for (int z = 0; z < n.z(); ++z) {
+        for (int y = 0; y < n.y(); ++y) {
+          for (int x = 0; x < n.x(); ++x) {
+            if (truth->state(Index3(x, y, z)) == VoxelState::kUnknown) continue;
+            used[static_cast<std::size_t>((std::int64_t{z / b} * bricks.y() + y / b) * bricks.x() +
+                                          x / b)] = 1;
+          }
+        }
+      }
+      double allocated = 0.0;
+      for (const std::uint8_t u : used) allocated += u;
+      const double brick_voxels = double(b) * b * b;
+      const std::string tag = std::to_string(b);
+      state.counters["brick" + tag + "_bytes_per_known"] =
+          allocated * (brick_voxels * 5.0 + 16.0) / known;
+      state.counters["brick" + tag + "_known_share"] = known / (allocated * brick_voxels);
+    }
+  }
+}
+
 void register_all() {
+  for (const char* map_name : {"power_plant", "fr_campus"}) {
+    benchmark::RegisterBenchmark((std::string("bricks/") + map_name).c_str(),
+                                 [=](benchmark::State& state) { brick_occupancy(state, map_name); })
+        ->Iterations(1)
+        ->Unit(benchmark::kMillisecond);
+  }
   struct Scenario {
     const char* name;
     bool explore;

@@ -351,9 +351,9 @@ FieldUpdate DistanceField::update(VoxelGrid& grid, std::span<const VoxelChange> 
       const bool b_in = VoxelGrid::blocks(b.state, policy_);
       return a_in != b_in ? b_in : a.brick < b.brick;
     });
-    // Groups: one per brick, or all of a kind in one when one transform over their common box
-    // is estimated cheaper (margins ~ the clearances around the changes).
-    const double inverse_res = 1.0 / grid.resolution();
+    // Groups: the changes of one kind in 26-connected clusters of the bricks they fall in, so
+    // that separate objects get separate (small) transforms and one contiguous region (a scan's
+    // newly seen free space) one transform.
     std::vector<std::size_t> group_end;
     for (std::size_t kind_begin = 0; kind_begin < blocking.size();) {
       const bool inserted = VoxelGrid::blocks(blocking[kind_begin].state, policy_);
@@ -362,32 +362,57 @@ FieldUpdate DistanceField::update(VoxelGrid& grid, std::span<const VoxelChange> 
              VoxelGrid::blocks(blocking[kind_end].state, policy_) == inserted) {
         ++kind_end;
       }
-      std::vector<std::size_t> ends;
-      double separate = 0.0;
-      VoxelBox all;
-      double all_margin = 0.0;
-      for (std::size_t i = kind_begin; i < kind_end;) {
-        std::size_t j = i;
-        VoxelBox box;
-        double margin = 0.0;
-        for (; j < kind_end && blocking[j].brick == blocking[i].brick; ++j) {
-          const Index3 v = grid.index_from_linear(blocking[j].linear);
-          box.extend(VoxelBox{v, v});
-          margin = std::max(margin, voxels_at_most(centre_[blocking[j].linear], inverse_res));
-        }
-        margin = std::min(margin, double(grid.size().maxCoeff())) + 4.0;
-        const Eigen::Array3d extent =
-            (box.max - box.min).cast<double>().array() + 1.0 + 4.0 * margin;
-        separate += extent.prod();
-        all.extend(box);
-        all_margin = std::max(all_margin, margin);
-        ends.push_back(j);
-        i = j;
+      std::vector<std::int64_t> used;  // the bricks, sorted (blocking is sorted by brick)
+      for (std::size_t i = kind_begin; i < kind_end; ++i) {
+        if (used.empty() || used.back() != blocking[i].brick) used.push_back(blocking[i].brick);
       }
-      const Eigen::Array3d extent =
-          (all.max - all.min).cast<double>().array() + 1.0 + 4.0 * all_margin;
-      if (extent.prod() <= separate) ends.assign(1, kind_end);
-      group_end.insert(group_end.end(), ends.begin(), ends.end());
+      std::vector<std::size_t> parent(used.size());
+      for (std::size_t i = 0; i < used.size(); ++i) parent[i] = i;
+      const auto root = [&](std::size_t i) {
+        while (parent[i] != i) i = parent[i] = parent[parent[i]];
+        return i;
+      };
+      for (std::size_t i = 0; i < used.size(); ++i) {
+        const std::int64_t id = used[i];
+        const Index3 b(static_cast<int>(id % bricks.x()),
+                       static_cast<int>(id / bricks.x() % bricks.y()),
+                       static_cast<int>(id / (std::int64_t{bricks.x()} * bricks.y())));
+        for (int dz = -1; dz <= 1; ++dz) {
+          for (int dy = -1; dy <= 1; ++dy) {
+            for (int dx = -1; dx <= 1; ++dx) {
+              const Index3 c = b + Index3(dx, dy, dz);
+              if ((c.array() < 0).any() || (c.array() >= bricks.array()).any()) continue;
+              const std::int64_t other =
+                  (std::int64_t{c.z()} * bricks.y() + c.y()) * bricks.x() + c.x();
+              if (other >= id) continue;  // each pair once
+              const auto at = std::lower_bound(used.begin(), used.end(), other);
+              if (at == used.end() || *at != other) continue;
+              const std::size_t a = root(i);
+              const std::size_t r = root(static_cast<std::size_t>(at - used.begin()));
+              parent[std::max(a, r)] = std::min(a, r);
+            }
+          }
+        }
+      }
+      // Cluster of each change: the smallest brick index of its cluster.
+      std::vector<std::pair<std::size_t, std::size_t>> cluster;  // (cluster, position)
+      std::size_t u = 0;
+      for (std::size_t i = kind_begin; i < kind_end; ++i) {
+        while (used[u] != blocking[i].brick) ++u;
+        cluster.emplace_back(root(u), i);
+      }
+      std::stable_sort(cluster.begin(), cluster.end(),
+                       [](const auto& a, const auto& b) { return a.first < b.first; });
+      std::vector<Blocking> ordered;
+      ordered.reserve(cluster.size());
+      for (std::size_t i = 0; i < cluster.size(); ++i) {
+        ordered.push_back(blocking[cluster[i].second]);
+        if (i + 1 == cluster.size() || cluster[i + 1].first != cluster[i].first) {
+          group_end.push_back(kind_begin + i + 1);
+        }
+      }
+      std::copy(ordered.begin(), ordered.end(),
+                blocking.begin() + static_cast<std::ptrdiff_t>(kind_begin));
       kind_begin = kind_end;
     }
     std::vector<std::int64_t> group;
