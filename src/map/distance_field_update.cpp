@@ -337,6 +337,14 @@ FieldUpdate DistanceField::update(VoxelGrid& grid, std::span<const VoxelChange> 
   if (history_.size() < kHistory) history_.resize(kHistory);
   if (!blocking.empty()) {
     if (!range_checked_) {
+      // No scan needed when the geometry bounds every finite clearance below kExactVoxels: under
+      // kOccupied by half the shortest side (the blocked outside), else by the grid's diagonal.
+      const Eigen::Vector3d size = grid.size().cast<double>();
+      const double bound =
+          policy_ == UnknownPolicy::kOccupied ? 0.5 * size.minCoeff() + 1.0 : size.norm() + 1.0;
+      range_checked_ = bound < kExactVoxels;
+    }
+    if (!range_checked_) {
       const double limit = kExactVoxels * grid.resolution();
       for (std::int64_t i = 0; i < count_ && !beyond_exact_range_; ++i) {
         const float c = centre_[i];
