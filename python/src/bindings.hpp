@@ -18,6 +18,7 @@
 #include "mavnav/map/distance_field.hpp"
 #include "mavnav/map/map_io.hpp"
 #include "mavnav/map/voxel_grid.hpp"
+#include "mavnav/pipeline/route.hpp"
 #include "mavnav/plan/planner.hpp"
 
 namespace mavnav::python {
@@ -63,13 +64,17 @@ class Map {
   // A planner for (name, params) that the holder uses alone until the lease is destroyed.
   class PlannerLease {
    public:
-    PlannerLease(std::unique_lock<std::mutex> lock, plan::Planner& planner)
-        : lock_(std::move(lock)), planner_(&planner) {}
+    PlannerLease(std::unique_lock<std::mutex> lock, plan::Planner& planner,
+                 pipeline::RefinePlanners& refine)
+        : lock_(std::move(lock)), planner_(&planner), refine_(&refine) {}
     [[nodiscard]] plan::Planner& planner() const { return *planner_; }
+    // The route's also_refine planners, kept with this planner (pipeline::plan_route).
+    [[nodiscard]] pipeline::RefinePlanners& refine_planners() const { return *refine_; }
 
    private:
     std::unique_lock<std::mutex> lock_;
     plan::Planner* planner_;
+    pipeline::RefinePlanners* refine_;
   };
   // Call without the GIL. Throws mavnav::Error(kBadInput) for an unknown planner or parameter.
   PlannerLease lease_planner(const std::string& name, const plan::PlannerParams& params);
@@ -80,6 +85,7 @@ class Map {
   struct CachedPlanner {
     std::mutex busy;
     std::unique_ptr<plan::Planner> planner;
+    std::unique_ptr<pipeline::RefinePlanners> refine;
   };
   [[nodiscard]] std::unique_ptr<plan::Planner> make(const std::string& name,
                                                     const plan::PlannerParams& params) const;

@@ -42,19 +42,21 @@ Map::PlannerLease Map::lease_planner(const std::string& name, const plan::Planne
     const std::lock_guard cache_lock(cache_mutex_);
     for (const auto& entry : planners_[key]) {
       std::unique_lock busy(entry->busy, std::try_to_lock);
-      if (busy.owns_lock()) return {std::move(busy), *entry->planner};
+      if (busy.owns_lock()) return {std::move(busy), *entry->planner, *entry->refine};
     }
   }
   // None yet, or all busy: one more, made without holding the cache (that can take a while).
   auto entry = std::make_unique<CachedPlanner>();
   entry->planner = make(name, params);
+  entry->refine = std::make_unique<pipeline::RefinePlanners>(*field_);
   std::unique_lock busy(entry->busy);
   plan::Planner& planner = *entry->planner;
+  pipeline::RefinePlanners& refine = *entry->refine;
   {
     const std::lock_guard cache_lock(cache_mutex_);
     planners_[key].push_back(std::move(entry));
   }
-  return {std::move(busy), planner};
+  return {std::move(busy), planner, refine};
 }
 
 std::size_t Map::cached_planners() const {

@@ -160,7 +160,8 @@ py::object plan_binding(Map& map, const py::object& start, const py::object& goa
   {
     const py::gil_scoped_release no_gil;
     const Map::PlannerLease lease = map.lease_planner(options.planner, options.params);
-    result->route = pipeline::plan_route(lease.planner(), map.field(), a, b, options);
+    result->route =
+        pipeline::plan_route(lease.planner(), map.field(), a, b, options, &lease.refine_planners());
   }
   const bool ok = result->route.ok();
   py::object route_object = py::cast(std::move(result));
@@ -183,7 +184,8 @@ std::vector<double> time_plan_route(Map& map, const py::object& start, const py:
   const Map::PlannerLease lease = map.lease_planner(options.planner, options.params);
   for (int i = 0; i < repeats; ++i) {
     const auto started = std::chrono::steady_clock::now();
-    const pipeline::Route route = pipeline::plan_route(lease.planner(), map.field(), a, b, options);
+    const pipeline::Route route =
+        pipeline::plan_route(lease.planner(), map.field(), a, b, options, &lease.refine_planners());
     const auto stopped = std::chrono::steady_clock::now();
     if (!route.ok()) throw Error(ErrorKind::kBadInput, "time_plan_route: the query has no route");
     seconds.push_back(std::chrono::duration<double>(stopped - started).count());
