@@ -19,3 +19,14 @@ collision_radius_m: 0.33
 max_tilt_rad: 0.7853981633974483
 max_body_rate_rad_s: 3.0
 controller_max_tilt_rad: 1.1344640137963142  # 65°: the position controller's tilt clamp
+# Forward-looking depth camera (flights without a prior map, `fly --prior-map none`); optional.
+depth_camera:
+  horizontal_fov_rad: 1.5707963267948966  # 90°
+  vertical_fov_rad: 1.0471975511965976    # 60°
+  columns: 160
+  rows: 120
+  min_range_m: 0.3
+  max_range_m: 8.0
+  rate_hz: 30.0
+  noise_per_m2: 0.001        # range noise σ = 0.001·range² m
+  dropout_probability: 0.01  # a ray returns nothing

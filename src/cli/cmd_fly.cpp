@@ -40,6 +40,7 @@ struct FlyArgs {
   std::string map_option;  // --map, the older spelling of MAP
   std::string task = "t4.3";
   std::string mission;
+  std::string prior_map;  // --prior-map: "", "none" or "full" (unset: the mission's, full)
   std::string pipeline = "mavnav";
   std::uint64_t seed = 1;
   double wind = 0.0;
@@ -159,6 +160,7 @@ sim::Mission chosen_mission(const FlyArgs& args, const CLI::App& cmd, std::strin
   }
   const std::string map = args.map.empty() ? args.map_option : args.map;
   if (!map.empty()) mission.map_path = std::filesystem::absolute(map);
+  if (!args.prior_map.empty()) mission.prior_map = args.prior_map == "full";
   return mission;
 }
 
@@ -173,7 +175,13 @@ int run_compare(const FlyArgs& args, const CLI::App& cmd) {
   } else if (cmd.count("--wind") > 0) {
     for (const auto& t : options.tasks) options.missions.push_back(sim::make_task(t));
   }
-  for (auto& m : options.missions) apply_wind(args, cmd, m);
+  if (!args.prior_map.empty() && options.missions.empty()) {
+    for (const auto& t : options.tasks) options.missions.push_back(sim::make_task(t));
+  }
+  for (auto& m : options.missions) {
+    apply_wind(args, cmd, m);
+    if (!args.prior_map.empty()) m.prior_map = args.prior_map == "full";
+  }
   options.pipelines = args.pipelines;
   options.seeds = parse_seeds(args.seeds);
   if (args.threads < 1 || args.threads > 256) throw UsageError("-j: expected 1 to 256 threads");
@@ -309,6 +317,8 @@ int run_single(const FlyArgs& args, const CLI::App& cmd) {
   out["emergency_stop"] = pipeline::flight_config(options, world).safeguard.emergency_stop;
   out["wall_s"] = flight.wall_s;
   out["real_time_factor"] = flight.real_time_factor;
+  out["prior_map"] = mission.prior_map ? "full" : "none";
+  if (!flight.live_map_json.empty()) out["live_map"] = nlohmann::json::parse(flight.live_map_json);
   if (args.json) {
     print_json(out);
   } else {
@@ -349,6 +359,9 @@ Runner add_fly_command(CLI::App& app) {
   cmd->add_option("--map", args->map_option, "Same as MAP");
   cmd->add_option("--task", args->task, "t4.1 | t4.2 | t4.3")->capture_default_str();
   cmd->add_option("--mission", args->mission, "Own mission (YAML, see docs/sim.md)");
+  cmd->add_option("--prior-map", args->prior_map,
+                  "full: plan on the whole map; none: map with the depth camera while flying")
+      ->check(CLI::IsMember({"none", "full"}));
   cmd->add_option("--pipeline", args->pipeline,
                   "mavnav (A* + shortcut + min-snap) | classic (the report's planner, waypoint "
                   "by waypoint) | straight (obstacle-blind lines)")

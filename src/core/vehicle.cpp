@@ -19,6 +19,52 @@ double positive(const YAML::Node& node, const std::string& key, const std::strin
   return v;
 }
 
+// The optional depth_camera section: every key optional, defaults kept (older files have none).
+void read_depth_camera(const YAML::Node& node, const std::string& file, DepthCameraParams& c) {
+  if (!node.IsMap()) throw Error(ErrorKind::kBadInput, file + ": 'depth_camera' must be a mapping");
+  const std::set<std::string> known = {
+      "horizontal_fov_rad", "vertical_fov_rad", "columns", "rows",
+      "min_range_m",        "max_range_m",      "rate_hz", "noise_per_m2",
+      "dropout_probability"};
+  for (const auto& item : node) {
+    const auto key = item.first.as<std::string>();
+    if (!known.contains(key)) {
+      throw Error(ErrorKind::kBadInput, file + ": unknown depth_camera key '" + key + "'");
+    }
+  }
+  const auto number = [&](const char* key, double& out, double lo, double hi) {
+    if (!node[key]) return;
+    const auto v = node[key].as<double>();
+    if (!std::isfinite(v) || v < lo || v > hi) {
+      throw Error(ErrorKind::kBadInput, file + ": 'depth_camera." + key + "' must lie in [" +
+                                            std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    }
+    out = v;
+  };
+  const auto count = [&](const char* key, int& out) {
+    if (!node[key]) return;
+    const auto v = node[key].as<int>();
+    if (v < 1 || v > 4096) {
+      throw Error(ErrorKind::kBadInput,
+                  file + ": 'depth_camera." + key + "' must lie in [1, 4096]");
+    }
+    out = v;
+  };
+  number("horizontal_fov_rad", c.horizontal_fov_rad, 1e-3, 3.0);
+  number("vertical_fov_rad", c.vertical_fov_rad, 1e-3, 3.0);
+  count("columns", c.columns);
+  count("rows", c.rows);
+  number("min_range_m", c.min_range_m, 0.0, 1e3);
+  number("max_range_m", c.max_range_m, 1e-3, 1e3);
+  number("rate_hz", c.rate_hz, 0.1, 1e3);
+  number("noise_per_m2", c.noise_per_m2, 0.0, 1.0);
+  number("dropout_probability", c.dropout_probability, 0.0, 1.0);
+  if (!(c.min_range_m < c.max_range_m)) {
+    throw Error(ErrorKind::kBadInput,
+                file + ": 'depth_camera.min_range_m' must be below max_range_m");
+  }
+}
+
 }  // namespace
 
 VehicleParams load_vehicle(const std::filesystem::path& path) {
@@ -54,7 +100,8 @@ VehicleParams read_vehicle(std::istream& in, const std::string& file) {
                                        "collision_radius_m",
                                        "max_tilt_rad",
                                        "max_body_rate_rad_s",
-                                       "controller_max_tilt_rad"};
+                                       "controller_max_tilt_rad",
+                                       "depth_camera"};
   try {
     for (const auto& item : root) {
       const auto key = item.first.as<std::string>();
@@ -112,6 +159,7 @@ VehicleParams read_vehicle(std::istream& in, const std::string& file) {
       v.controller_max_tilt_rad =
           positive(root["controller_max_tilt_rad"], "controller_max_tilt_rad", file);
     }
+    if (root["depth_camera"]) read_depth_camera(root["depth_camera"], file, v.depth_camera);
   } catch (const YAML::Exception& e) {
     throw Error(ErrorKind::kBadInput, file + ": " + e.what());
   }

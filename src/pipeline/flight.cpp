@@ -12,6 +12,7 @@
 
 #include "mavnav/core/error.hpp"
 #include "mavnav/map/map_io.hpp"
+#include "mavnav/pipeline/live_flight.hpp"
 #include "mavnav/plan/grid_search.hpp"
 
 namespace mavnav::pipeline {
@@ -99,6 +100,7 @@ sim::MissionConfig flight_config(const FlightOptions& options, const MissionWorl
 }
 
 Flight fly(const sim::Mission& mission, const MissionWorld& world, const FlightOptions& options) {
+  if (!mission.prior_map) return fly_without_prior_map(mission, world, options);
   std::unique_ptr<sim::LegPlanner> planner;
   if (options.pipeline == "mavnav") {
     PipelineOptions p;

@@ -112,6 +112,8 @@ std::optional<sim::Leg> MavnavPipeline::plan_leg(const Eigen::Vector3d& from_est
   t.vehicle.max_body_rate_rad_s = options_.trajectory_max_body_rate_rad_s;
   t.thrust_limit_fraction = options_.thrust_limit_fraction;
   t.max_segment_length_m = options_.max_segment_length_m;
+  t.max_resolves = options_.trajectory_max_resolves;
+  t.time_allocation_iterations = options_.trajectory_time_allocation_iterations;
   traj::TrajectoryResult fitted;
   double warp_time_constant_s = options_.terminal_time_constant_s;
   bool envelope_leg = false;  // flown on the envelope profile: a slow glide, hover gains at its end

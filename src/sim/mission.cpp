@@ -10,6 +10,7 @@
 
 #include "mavnav/core/error.hpp"
 #include "mavnav/map/map_io.hpp"
+#include "mavnav/sim/scan_listener.hpp"
 
 namespace mavnav::sim {
 namespace {
@@ -176,6 +177,12 @@ MissionResult run_mission(const Mission& mission, const MissionConfig& config,
                          derive_seed(config.seed, 2 + i));
   }
   Estimator estimator(config.estimator, mission.pose_sensors, start, 0.0);
+  std::optional<DepthCamera> camera;
+  double next_frame_s = 0.0;
+  if (config.scan_listener) {
+    camera.emplace(config.vehicle.depth_camera, derive_seed(config.seed, 1000));
+    config.scan_listener->set_camera(*camera);
+  }
   const LeeController controller(config.vehicle, config.gains);
   PositionIntegrator integrator(config.gains, config.vehicle.total_mass_kg());
 
@@ -408,6 +415,23 @@ MissionResult run_mission(const Mission& mission, const MissionConfig& config,
       result.max_estimate_error_m = std::max(result.max_estimate_error_m, e);
       error_sq_sum += e * e;
       ++error_samples;
+    }
+    if (camera && t_next + 1e-9 >= next_frame_s) {
+      next_frame_s += 1.0 / camera->params().rate_hz;
+      if (config.scan_listener->wants_frame(estimator.state(), active)) {
+        const DepthScan scan =
+            camera->capture(t_next, truth, estimator.state(), field ? &field->grid() : nullptr);
+        const Eigen::Vector3d goal =
+            active >= 0 ? mission.waypoints[static_cast<std::size_t>(active)].position
+                        : mission.start_position;
+        if (auto replaced = config.scan_listener->on_scan(scan, estimator.state(), active, goal);
+            replaced && active >= 0) {
+          leg = std::move(replaced);
+          leg_start_s = t_next;
+          cursor = 0;
+          stopped = false;
+        }
+      }
     }
     if ((k + 1) % steps_per_log == 0) {
       result.log.push_back(log_row(t_next, setpoint));

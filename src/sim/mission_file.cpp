@@ -214,13 +214,20 @@ Mission read_mission(const Reader& r, const YAML::Node& root, const std::filesys
   }
   r.only_keys(root, "",
               {"name", "map", "start", "start_on_ground", "settle_s", "takeoff_height_m",
-               "waypoints", "pose_sensors", "wind"});
+               "waypoints", "pose_sensors", "wind", "prior_map"});
   Mission m;
   m.name = root["name"] ? r.text(root["name"], "name") : path.stem().string();
   if (root["map"]) {
     const std::filesystem::path map = r.text(root["map"], "map");
     if (map.empty()) r.fail("map", "must name a file (leave the key out for an empty world)");
     m.map_path = map.is_absolute() ? map : std::filesystem::absolute(path).parent_path() / map;
+  }
+  if (root["prior_map"]) {
+    const std::string prior = r.text(root["prior_map"], "prior_map");
+    if (prior != "none" && prior != "full") {
+      r.fail("prior_map", "expected none or full, got '" + prior + "'");
+    }
+    m.prior_map = prior == "full";
   }
   if (!root["start"]) r.fail("start", "missing");
   m.start_position = r.point(root["start"], "start");

@@ -14,6 +14,21 @@ namespace mavnav {
 // Standard gravity, m/s², RotorS' value; the simulator and the trajectory limits use the same one.
 inline constexpr double kGravity = 9.81;
 
+// The forward-looking depth camera of flights without a prior map (sim::DepthCamera): a pinhole
+// grid of rays along body x, each returning the range to the first occupied surface.
+struct DepthCameraParams {
+  double horizontal_fov_rad = 1.5707963267948966;  // 90°
+  double vertical_fov_rad = 1.0471975511965976;    // 60°
+  int columns = 160;
+  int rows = 120;
+  double min_range_m = 0.3;
+  double max_range_m = 8.0;
+  double rate_hz = 30.0;
+  // Range noise σ = noise_per_m2 · range² (stereo-like), and the chance a ray returns nothing.
+  double noise_per_m2 = 0.001;
+  double dropout_probability = 0.01;
+};
+
 struct VehicleParams {
   std::string name = "firefly";
   double body_mass_kg = 1.5;
@@ -38,6 +53,7 @@ struct VehicleParams {
   // Trajectories plan below it (max_tilt_rad; the one-segment legs 62°) so that the feedback
   // keeps a margin; measured on the t4.1 legs the true tilt stays within 1° of it.
   double controller_max_tilt_rad = 1.1344640137963142;
+  DepthCameraParams depth_camera;
 
   [[nodiscard]] double total_mass_kg() const { return body_mass_kg + rotor_count * rotor_mass_kg; }
   [[nodiscard]] double max_thrust_n() const {

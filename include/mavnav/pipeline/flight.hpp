@@ -119,11 +119,16 @@ sim::MissionConfig flight_config(const FlightOptions& options, const MissionWorl
 struct Flight {
   std::string pipeline;
   sim::MissionResult result;
+  // A flight without a prior map (Mission::prior_map false): the live map's figures as JSON
+  // (LiveFlightStats::to_json), empty otherwise.
+  std::string live_map_json;
   double wall_s = 0.0;            // run_mission's wall time, planning included
   double real_time_factor = 0.0;  // simulated / wall time
 };
 
-// Throws mavnav::Error(kBadInput) for an unknown pipeline, and what run_mission throws.
+// Throws mavnav::Error(kBadInput) for an unknown pipeline, and what run_mission throws. A mission
+// without a prior map flies `mavnav` on pipeline::LiveMapPipeline (live_flight.hpp) with the
+// emergency stop off (it reads the true map); other pipelines are refused for it.
 Flight fly(const sim::Mission& mission, const MissionWorld& world, const FlightOptions& options);
 
 // One flight of a comparison, reduced to the benchmark's figures.

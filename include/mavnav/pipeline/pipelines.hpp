@@ -64,6 +64,10 @@ struct PipelineOptions {
   // more freedom than the speed profile's 1 m pieces (a 21.5 m t4.1 leg: 4.3 s to settle with 6 m
   // against 5.4 s with 1 m); the clearance re-solves still pull it back onto the path.
   double max_segment_length_m = 1.0;
+  // traj::TrajectoryOptions' work bounds (clearance re-solves, time-allocation iterations): the
+  // live-map flights replan at sensor rate and lower them.
+  int trajectory_max_resolves = 40;
+  int trajectory_time_allocation_iterations = 60;
   // The trajectory's own tilt and body-rate limits (they replace vehicle.max_tilt_rad and
   // vehicle.max_body_rate_rad_s for the fit) and the share of the rotors' maximum thrust it may
   // plan with; the rest is the controller's margin for tracking, drag and rotor lag.

@@ -51,6 +51,9 @@ struct Mission {
   // Map of the world (relative paths resolve against MissionConfig::data_root); empty: an empty
   // world. The ground plane z = 0 is an obstacle in either case.
   std::filesystem::path map_path;
+  // false (`prior_map: none`, `fly --prior-map none`): the vehicle starts knowing nothing of the
+  // map and builds it with its depth camera (pipeline/live_flight.hpp); the judge still uses it.
+  bool prior_map = true;
 };
 
 // "t4.1", "t4.2", "t4.3". Throws mavnav::Error(kBadInput) for other names.
@@ -130,6 +133,8 @@ struct SafeguardOptions {
   int max_replans_per_leg = 3;
 };
 
+class ScanListener;  // sim/scan_listener.hpp
+
 struct MissionConfig {
   std::uint64_t seed = 1;
   VehicleParams vehicle;
@@ -149,6 +154,10 @@ struct MissionConfig {
   const map::DistanceField* field = nullptr;
   std::filesystem::path data_root = ".";
   std::size_t max_recorded_collisions = 1000;
+  // Flights without a prior map: when set, the vehicle's depth camera (vehicle.depth_camera)
+  // takes a frame at its rate against the true map from take-off on, and the listener may replace
+  // the current leg after each one (sim/scan_listener.hpp).
+  ScanListener* scan_listener = nullptr;
 };
 
 struct Collision {
