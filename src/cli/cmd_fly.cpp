@@ -317,8 +317,12 @@ int run_single(const FlyArgs& args, const CLI::App& cmd) {
   out["emergency_stop"] = pipeline::flight_config(options, world).safeguard.emergency_stop;
   out["wall_s"] = flight.wall_s;
   out["real_time_factor"] = flight.real_time_factor;
-  out["prior_map"] = mission.prior_map ? "full" : "none";
-  if (!flight.live_map_json.empty()) out["live_map"] = nlohmann::json::parse(flight.live_map_json);
+  // Only flights without a prior map add keys: the full-map document stays as before (the Python
+  // binding's fly() returns the same document).
+  if (!flight.live_map_json.empty()) {
+    out["prior_map"] = "none";
+    out["live_map"] = nlohmann::json::parse(flight.live_map_json);
+  }
   if (args.json) {
     print_json(out);
   } else {
