@@ -429,20 +429,8 @@ Flight fly_without_prior_map(const sim::Mission& mission, const MissionWorld& wo
                     mission.name + "' names none)");
   }
   LiveFlightOptions live;
+  live.pipeline = mavnav_pipeline_options(options);
   PipelineOptions& p = live.pipeline;
-  p.radius_m = options.radius_m;
-  p.max_speed_m_s = options.max_speed_m_s;
-  p.max_acceleration_m_s2 = options.max_acceleration_m_s2;
-  p.acceleration_lead_s = options.acceleration_lead_s;
-  p.terminal_time_constant_s = options.terminal_time_constant_s;
-  p.max_segment_length_m = options.max_segment_length_m;
-  p.trajectory_max_tilt_rad = options.trajectory_max_tilt_rad;
-  p.trajectory_max_body_rate_rad_s = options.trajectory_max_body_rate_rad_s;
-  p.thrust_limit_fraction = options.thrust_limit_fraction;
-  p.straight_legs = options.straight_legs;
-  p.straight_leg = options.straight_leg;
-  p.straight_terminal_time_constant_s = options.straight_terminal_time_constant_s;
-  p.plan_budget_ms = 60'000.0;  // a backstop only: the expansion budget decides (determinism)
   // Gentler legs than with the whole map: every replan starts by braking, and the camera must
   // keep up with the vehicle (see LiveFlightOptions::max_speed_m_s).
   p.max_speed_m_s = std::min(p.max_speed_m_s, live.max_speed_m_s);
