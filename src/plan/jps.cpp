@@ -766,7 +766,6 @@ PlanResult JumpPointSearch::plan(const PlanRequest& request) {
     // Zeroed (calloc) arrays: stamp 0 marks every voxel unseen, and pages no search reaches are
     // never touched (the old up-front fill cost ≈ 1 s of the first query on a 67 M-voxel map).
     state_.reset(static_cast<std::size_t>(padded_count_));
-    parent_.reset(static_cast<std::size_t>(padded_count_));
     query_ = 0;
   }
   if (++query_ == 0) {  // wrapped: clear once every 2³² queries
@@ -851,8 +850,6 @@ PlanResult JumpPointSearch::plan(const PlanRequest& request) {
       NodeState& state = state_[next];
       if (state.stamp != seen || g < state.g - kTieVoxels) {
         state = {g, seen, bit};
-        parent_[next] =
-            static_cast<std::uint32_t>(e) << kStepBits | static_cast<std::uint32_t>(steps);
         push(g, h(here.voxel + static_cast<int>(steps) * dir_[e]), next, bit);
       } else if (g <= state.g + kTieVoxels && (state.arrived & bit) == 0) {
         // Another optimal arrival direction: expand this voxel again for its successors.
@@ -865,13 +862,40 @@ PlanResult JumpPointSearch::plan(const PlanRequest& request) {
     grid_search_.fail(query, PlanStatus::kNoPath, "the search space was exhausted", result);
     return result;
   }
+  // The path, from the goal back, without a parent array (whose random write per improved voxel
+  // cost as much as the state's): a voxel's arrival bits say along which moves it was reached at
+  // its g, and the ray that did so started at an expanded voxel on the line behind it whose g is
+  // smaller by exactly the ray's cost. Any voxel of this query on that line with such a g (within
+  // the tie tolerance) is as good a predecessor: its g is the cost of a path to it, and the moves
+  // from it to here are part of the ray, so legal. g falls by at least 1 per hop, so the walk
+  // ends at the start; the step bound is a safeguard.
   chain_.clear();
-  // Each parent has a strictly smaller g, so the walk ends at the start; the bound is a safeguard.
   std::int64_t node = goal_node_;
-  for (std::int64_t hops = 0; node != start_node && hops <= result.stats.expanded + 1; ++hops) {
+  std::int64_t walked = 0;
+  const std::int64_t max_walk = 3 * longest_row_ * (result.stats.expanded + 2);
+  while (node != start_node) {
     chain_.push_back(node);
-    const std::uint32_t parent = parent_[node];
-    node -= static_cast<std::int64_t>(parent & kStepMask) * offset_[parent >> kStepBits];
+    const NodeState& here = state_[node];
+    const int e = std::countr_zero(here.arrived & kAllMoves);
+    std::int64_t previous = -1;
+    if (e < 26) {
+      for (std::int64_t k = 1; walked < max_walk; ++k, ++walked) {
+        const std::int64_t v = node - k * offset_[e];
+        if (v < 0 || v >= padded_count_ || traversable_[v] == 0) break;
+        const NodeState& behind = state_[v];
+        if (behind.stamp == seen &&
+            std::abs(behind.g + static_cast<double>(k) * cost_[e] - here.g) <= 2 * kTieVoxels) {
+          previous = v;
+          break;
+        }
+      }
+    }
+    if (previous < 0) {
+      grid_search_.fail(query, PlanStatus::kNoPath, "jps: the path could not be traced back",
+                        result);
+      return result;
+    }
+    node = previous;
   }
   chain_.push_back(start_node);
   std::reverse(chain_.begin(), chain_.end());

@@ -192,14 +192,13 @@ class JumpPointSearch : public Planner {
 
   // Search workspace, reused across queries (stamped, never cleared per query).
   // What a visit reads and writes, in one 16-byte record (one cache miss per far jump point);
-  // the parent, read only for the final path, apart.
+  // no parent: the path is traced back from the g values and arrival bits.
   struct NodeState {
     double g;
     std::uint32_t stamp;    // the query that wrote it
     std::uint32_t arrived;  // directions already scheduled at the best g
   };
   ZeroedBuffer<NodeState> state_;
-  ZeroedBuffer<std::uint32_t> parent_;  // arrival move (5 bits) << 27 | steps along it
   std::uint32_t query_ = 0;
   std::vector<HeapEntry> heap_;
   static constexpr std::size_t kLaneSize = 8;
