@@ -69,7 +69,6 @@ namespace {
 constexpr std::uint32_t kStartBit = 1U << 26;
 constexpr std::uint32_t kAllMoves = (1U << 26) - 1;
 constexpr int kStepBits = 27;
-constexpr std::uint32_t kStepMask = (1U << kStepBits) - 1;
 // Costs are sums of 1, √2 and √3 added in different orders, so equal path costs can differ in the
 // last bits; anything closer than this (in voxels) is the same cost.
 constexpr double kTieVoxels = 1e-9;
