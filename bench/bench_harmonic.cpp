@@ -12,7 +12,8 @@
 // "No local minima, checked": wherever astar finds a path, does harmonic? Moving AI maps at r = 0
 // (scenarios evenly spread over the first tenth of each file, the short ones) and real OctoMaps
 // at their suite radius (random connected pairs 3–5 m apart, seed 23), harmonic with a time budget:
-//   mavnav_bench_harmonic minima DATA_DIR PER_MAP BUDGET_MS
+//   mavnav_bench_harmonic minima DATA_DIR PER_MAP BUDGET_MS [COARSE_LEVELS]
+// (COARSE_LEVELS: HarmonicSettings::coarse_levels, default 4; 0 is the plain solve.)
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
@@ -327,12 +328,20 @@ struct MinimaTally {
   int budget = 0;
   int other = 0;
   double ms_sum = 0.0;
+  double sweeps_sum = 0.0;  // finest-level sweeps of the converged solves
+  double coarse_sweeps_sum = 0.0;
+  double updates_sum = 0.0;  // voxel updates (all levels) of the converged solves
 };
+
+// The cascade's coarse levels for the minima run (its optional last argument; 0 = the plain solve).
+int minima_coarse_levels = plan::HarmonicSettings{}.coarse_levels;
 
 void minima_map(const std::string& name, const map::DistanceField& field,
                 const std::vector<Query>& queries, double r, double budget_ms) {
   auto astar = plan::make_planner("astar", field);
-  plan::HarmonicPlanner harmonic(field);
+  plan::HarmonicSettings settings;
+  settings.coarse_levels = minima_coarse_levels;
+  plan::HarmonicPlanner harmonic(field, settings);
   MinimaTally t;
   for (const Query& q : queries) {
     plan::PlanRequest request = make_request(q, r);
@@ -344,6 +353,9 @@ void minima_map(const std::string& name, const map::DistanceField& field,
     if (h.status == plan::PlanStatus::kOk &&
         path::verify(h.waypoints, q.start, q.goal, field, r).empty()) {
       ++t.harmonic_ok;
+      t.sweeps_sum += double(harmonic.last_report().sweeps);
+      t.coarse_sweeps_sum += double(harmonic.last_report().coarse_sweeps);
+      t.updates_sum += double(harmonic.last_report().updates);
     } else if (h.status == plan::PlanStatus::kNoPath) {
       ++t.no_path;
       std::printf("  %s: NO PATH where astar has one: %s\n", name.c_str(), h.reason.c_str());
@@ -354,9 +366,11 @@ void minima_map(const std::string& name, const map::DistanceField& field,
       std::printf("  %s: %s %s\n", name.c_str(), plan::to_string(h.status), h.reason.c_str());
     }
   }
-  std::printf("| %s | %.2f | %zu | %d | %d | %d | %d | %d | %.0f |\n", name.c_str(), r,
-              queries.size(), t.astar_ok, t.harmonic_ok, t.no_path, t.budget, t.other,
-              t.ms_sum / std::max(1, t.astar_ok));
+  const double ok = std::max(1, t.harmonic_ok);
+  std::printf("| %s | %.2f | %zu | %d | %d | %d | %d | %d | %.0f | %.0f | %.0f | %.3g |\n",
+              name.c_str(), r, queries.size(), t.astar_ok, t.harmonic_ok, t.no_path, t.budget,
+              t.other, t.ms_sum / std::max(1, t.astar_ok), t.sweeps_sum / ok,
+              t.coarse_sweeps_sum / ok, t.updates_sum / ok);
   std::fflush(stdout);
 }
 
@@ -386,7 +400,9 @@ std::vector<Query> connected_pairs(const map::DistanceField& field, double r, in
 int run_minima(const std::filesystem::path& data, int per_map, double budget_ms) {
   std::printf(
       "| map | r m | queries | astar ok | harmonic ok | harmonic no_path | harmonic "
-      "budget_exhausted | other | harmonic mean ms |\n|---|---|---|---|---|---|---|---|---|\n");
+      "budget_exhausted | other | harmonic mean ms | sweeps (ok) | coarse sweeps (ok) | updates "
+      "(ok) |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+  std::printf("(coarse levels %d)\n", minima_coarse_levels);
   for (const char* name : {"Simple", "Complex", "DA1", "BC1"}) {
     const auto scen = data / "movingai3d" / (std::string(name) + ".3dmap.3dscen");
     if (!std::filesystem::exists(scen)) continue;
@@ -423,10 +439,13 @@ int run_minima(const std::filesystem::path& data, int per_map, double budget_ms)
 
 int main(int argc, char** argv) {
   if (argc > 1 && std::string(argv[1]) == "minima") {
-    if (argc != 5) {
-      std::fprintf(stderr, "usage: mavnav_bench_harmonic minima DATA_DIR PER_MAP BUDGET_MS\n");
+    if (argc != 5 && argc != 6) {
+      std::fprintf(stderr,
+                   "usage: mavnav_bench_harmonic minima DATA_DIR PER_MAP BUDGET_MS "
+                   "[COARSE_LEVELS]\n");
       return 2;
     }
+    if (argc > 5) minima_coarse_levels = std::stoi(argv[5]);
     return run_minima(argv[2], std::stoi(argv[3]), std::stod(argv[4]));
   }
   if (argc > 1 && std::string(argv[1]) == "safeguard") {

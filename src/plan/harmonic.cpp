@@ -1,6 +1,7 @@
 #include "mavnav/plan/harmonic.hpp"
 
 #include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 #include <tbb/parallel_reduce.h>
 
 #include <algorithm>
@@ -20,6 +21,10 @@ namespace {
 // Voxels per TBB task of a colour's sweep: large enough that scheduling costs nothing next to
 // the updates, small enough for both cores on the small windows.
 constexpr std::size_t kHarmonicSweepGrain = 16384;
+// The cascade stops coarsening before a level would be thinner than this many voxels in some
+// axis, or hold fewer unknowns than the second: below that a coarse guess carries no information.
+constexpr int kHarmonicCoarsestVoxels = 4;
+constexpr std::size_t kHarmonicCoarsestUnknowns = 64;
 
 std::string harmonic_voxel(const map::Index3& v) {
   std::ostringstream s;
@@ -32,6 +37,84 @@ double harmonic_elapsed_ms(std::chrono::steady_clock::time_point since) {
       .count();
 }
 
+// One level of the cascade: a padded box of voxels, its unknowns by colour in memory order and ψ.
+struct HarmonicLevel {
+  map::Index3 dims = map::Index3::Zero();  // unpadded
+  std::int64_t stride_y = 0;
+  std::int64_t stride_z = 0;
+  std::vector<std::uint8_t> kind;  // per padded voxel: 0 fixed at ψ = 0, 1 unknown, 2 the goal
+  std::vector<HarmonicPlanner::Potential> psi;  // on a coarse level: the correction e
+  std::vector<HarmonicPlanner::Potential> rhs;  // coarse levels: the restricted residual
+  std::vector<std::uint32_t> red;
+  std::vector<std::uint32_t> black;
+  std::int64_t goal = 0;
+  [[nodiscard]] std::int64_t index(const map::Index3& v) const {
+    return (v.x() + 1) + (v.y() + 1) * stride_y + (v.z() + 1) * stride_z;
+  }
+  [[nodiscard]] map::Index3 local(std::int64_t i) const {
+    const std::int64_t z = i / stride_z;
+    const std::int64_t y = (i - z * stride_z) / stride_y;
+    const std::int64_t x = i - z * stride_z - y * stride_y;
+    return {static_cast<int>(x - 1), static_cast<int>(y - 1), static_cast<int>(z - 1)};
+  }
+};
+
+// The level twice as coarse as `fine`: a coarse voxel is an unknown only when all 8 of its fine
+// voxels are unknowns (or the goal) and it is face-connected to the coarse goal voxel (the one
+// holding the fine goal, a Dirichlet voxel). So the coarse free space lies inside the fine one and
+// a correction does not leak through a one-voxel wall into a region the fine field does not
+// connect there. (Its ψ, 6^−d at coarse depth d, is overwritten: a coarse level holds a
+// correction.)
+HarmonicLevel harmonic_coarsen(const HarmonicLevel& fine) {
+  HarmonicLevel c;
+  c.dims = (fine.dims + map::Index3::Ones()) / 2;
+  c.stride_y = c.dims.x() + 2;
+  c.stride_z = c.stride_y * (c.dims.y() + 2);
+  const std::int64_t count = c.stride_z * (c.dims.z() + 2);
+  c.kind.assign(static_cast<std::size_t>(count), 0);
+  for (int z = 0; z < c.dims.z(); ++z) {
+    for (int y = 0; y < c.dims.y(); ++y) {
+      for (int x = 0; x < c.dims.x(); ++x) {
+        bool all = true;
+        for (int k = 0; k < 8 && all; ++k) {
+          const map::Index3 f(2 * x + (k & 1), 2 * y + ((k >> 1) & 1), 2 * z + ((k >> 2) & 1));
+          all = (f.array() < fine.dims.array()).all() && fine.kind[fine.index(f)] != 0;
+        }
+        if (all) c.kind[c.index(map::Index3(x, y, z))] = 1;
+      }
+    }
+  }
+  const map::Index3 goal = fine.local(fine.goal) / 2;
+  c.goal = c.index(goal);
+  c.kind[c.goal] = 2;
+  c.psi.assign(static_cast<std::size_t>(count), HarmonicPlanner::Potential{0});
+  c.psi[c.goal] = 1;
+  std::vector<std::int64_t> order{c.goal};
+  const std::int64_t step[6] = {1, -1, c.stride_y, -c.stride_y, c.stride_z, -c.stride_z};
+  std::vector<std::uint8_t> seen(static_cast<std::size_t>(count), 0);
+  seen[c.goal] = 1;
+  for (std::size_t next = 0; next < order.size(); ++next) {
+    const std::int64_t i = order[next];
+    for (const std::int64_t d : step) {
+      const std::int64_t j = i + d;
+      if (seen[j] != 0 || c.kind[j] != 1) continue;
+      seen[j] = 1;
+      c.psi[j] = c.psi[i] / 6;
+      order.push_back(j);
+    }
+  }
+  for (std::int64_t i = 0; i < count; ++i) {
+    if (c.kind[i] == 1 && seen[i] == 0) c.kind[i] = 0;  // not connected to the goal
+  }
+  order.erase(order.begin());
+  std::sort(order.begin(), order.end());
+  for (const std::int64_t i : order) {
+    const map::Index3 v = c.local(i);
+    ((v.x() + v.y() + v.z()) % 2 == 0 ? c.red : c.black).push_back(static_cast<std::uint32_t>(i));
+  }
+  return c;
+}
+
 }  // namespace
 
 HarmonicPlanner::HarmonicPlanner(const map::DistanceField& field, HarmonicSettings settings)
@@ -42,12 +125,12 @@ HarmonicPlanner::HarmonicPlanner(const map::DistanceField& field, HarmonicSettin
   moves_ = GridMoves(stride_y_, stride_z_);
   if (!(settings_.tolerance > 0.0) || settings_.min_margin_voxels < 1 ||
       !(settings_.margin_fraction >= 0.0) || settings_.cached_solutions < 1 ||
-      !(settings_.max_window_mb > 0.0) ||
+      !(settings_.max_window_mb > 0.0) || settings_.coarse_levels < 0 ||
       !(settings_.relaxation > 0.0 && settings_.relaxation < 2.0)) {
     throw Error(ErrorKind::kBadInput,
                 "harmonic: tolerance must be > 0, the margin >= 1 voxel and the fraction >= 0, "
-                "at least one solution cached, a positive window memory limit and the relaxation "
-                "in (0, 2)");
+                "at least one solution cached, a positive window memory limit, coarse levels >= 0 "
+                "and the relaxation in (0, 2)");
   }
 }
 
@@ -107,9 +190,11 @@ const HarmonicPlanner::Solution* HarmonicPlanner::solve(const PlanRequest& reque
     s.stride_z = std::int64_t{padded.x()} * padded.y();
     const std::int64_t count = s.stride_z * padded.z();
     // ψ, the flood's marks and its queue (the upper bound: every voxel an unknown).
+    // The coarse levels (ψ, right-hand side, marks and lists per coarse voxel, 1/8 + 1/64 + … of
+    // the voxels) add less than a quarter.
     const double megabytes =
         double(count) * (sizeof(Potential) + 1 + sizeof(map::Index3) + 2 * sizeof(std::int32_t)) /
-        double(1 << 20);
+        double(1 << 20) * (settings_.coarse_levels > 0 ? 1.25 : 1.0);
     if (megabytes > settings_.max_window_mb) {
       std::ostringstream reason;
       reason << "harmonic: the window of " << count << " voxels around start and goal would need "
@@ -164,15 +249,16 @@ const HarmonicPlanner::Solution* HarmonicPlanner::solve(const PlanRequest& reque
     }
     margin *= 2;
   }
-  std::vector<std::uint8_t>().swap(reached);  // the flood's order is not the sweep's
-
   // The unknowns, split by colour and in memory order, and the first guess ψ = 6^−d at
   // breadth-first depth d: each voxel holds at least a sixth of its parent's ψ, so this is a
   // subsolution (ψ_i ≤ the mean of its neighbours) below the solution.
   const map::Index3 padded = s.hi - s.lo + map::Index3::Constant(2);
-  s.psi.assign(static_cast<std::size_t>(s.stride_z * padded.z()), Potential{0});
-  std::vector<std::uint32_t> red;
-  std::vector<std::uint32_t> black;
+  std::vector<HarmonicLevel> levels(1);
+  HarmonicLevel& finest = levels[0];
+  finest.dims = s.hi - s.lo;
+  finest.stride_y = s.stride_y;
+  finest.stride_z = s.stride_z;
+  finest.psi.assign(static_cast<std::size_t>(s.stride_z * padded.z()), Potential{0});
   {
     std::vector<Potential> six_power{1};
     std::vector<std::int64_t> order;
@@ -182,39 +268,51 @@ const HarmonicPlanner::Solution* HarmonicPlanner::solve(const PlanRequest& reque
       while (six_power.size() <= static_cast<std::size_t>(depth[k])) {
         six_power.push_back(six_power.back() / 6);
       }
-      s.psi[i] = six_power[depth[k]];
+      finest.psi[i] = six_power[depth[k]];
       if (k > 0) order.push_back(i);  // frontier[0] is the goal, fixed at ψ = 1
     }
     std::sort(order.begin(), order.end());
     for (const std::int64_t i : order) {
-      const std::int64_t z = i / s.stride_z;
-      const std::int64_t y = (i - z * s.stride_z) / s.stride_y;
-      const std::int64_t x = i - z * s.stride_z - y * s.stride_y;
-      ((x + y + z) % 2 == 0 ? red : black).push_back(static_cast<std::uint32_t>(i));
+      const map::Index3 v = finest.local(i);
+      ((v.x() + v.y() + v.z()) % 2 == 0 ? finest.red : finest.black)
+          .push_back(static_cast<std::uint32_t>(i));
     }
   }
+  finest.goal = s.index(goal);
+  reached[finest.goal] = 2;
+  finest.kind = std::move(reached);  // 1 on the flood's voxels: the unknowns
   s.solved_voxels = static_cast<std::int64_t>(frontier.size());
   std::vector<map::Index3>().swap(frontier);
   std::vector<std::int32_t>().swap(depth);
   report_.window_voxels = (s.hi - s.lo).cast<std::int64_t>().prod();
   report_.solved_voxels = s.solved_voxels;
+  // The coarse levels of the V-cycles (HarmonicSettings::coarse_levels), each half the last.
+  while (static_cast<int>(levels.size()) <= settings_.coarse_levels &&
+         levels.back().dims.minCoeff() >= 2 * kHarmonicCoarsestVoxels) {
+    HarmonicLevel coarse = harmonic_coarsen(levels.back());
+    if (coarse.red.size() + coarse.black.size() < kHarmonicCoarsestUnknowns) break;
+    levels.push_back(std::move(coarse));
+  }
+  for (HarmonicLevel& level : levels) std::vector<std::uint8_t>().swap(level.kind);
 
   // Gauss–Seidel (ω = 1) from a subsolution only ever raises ψ, and every iterate stays a
   // subsolution: an updated voxel equals the mean of its neighbours, which only rise afterwards.
   // So no value turns negative and nothing cancels: a sum of positive terms keeps its relative
   // precision at 10^−600 as at 1. Over-relaxation (ω > 1) loses that: its overshoot leaves the far,
   // tiny ψ negative until the absolute error falls below them (docs/plan.md has the measurement).
+  // A prolonged coarse guess is not a subsolution everywhere, but it is positive, and so are all
+  // Gauss–Seidel iterates from it (means of non-negative values, the goal's 1 among them).
   const double omega = settings_.relaxation;
   report_.relaxation = omega;
   const Potential w = static_cast<Potential>(omega);
   const Potential sixth = Potential{1} / 6;
-  Potential* const psi = s.psi.data();
-  const std::int64_t sy = s.stride_y;
-  const std::int64_t sz = s.stride_z;
   // One colour's updates; each reads only the other colour, so neither the order of the voxels
   // nor TBB's split changes a value. Returns the largest relative change of ψ (infinite where ψ
   // is not positive: over-relaxation's overshoot, or an underflow).
-  const auto relax = [&](const std::vector<std::uint32_t>& voxels) {
+  const auto relax = [&](HarmonicLevel& level, const std::vector<std::uint32_t>& voxels) {
+    Potential* const psi = level.psi.data();
+    const std::int64_t sy = level.stride_y;
+    const std::int64_t sz = level.stride_z;
     return tbb::parallel_reduce(
         tbb::blocked_range<std::size_t>(0, voxels.size(), kHarmonicSweepGrain), 0.0,
         [&](const tbb::blocked_range<std::size_t>& range, double largest) {
@@ -234,9 +332,129 @@ const HarmonicPlanner::Solution* HarmonicPlanner::solve(const PlanRequest& reque
         },
         [](double a, double b) { return std::max(a, b); });
   };
-  const std::int64_t per_sweep = static_cast<std::int64_t>(red.size() + black.size());
+  // Coarse-grid correction (HarmonicSettings::coarse_levels): V-cycles of the correction scheme.
+  // Level k+1 solves (I − M)e = 4·(the mean of level k's residual over its 8 voxels) — the
+  // operator I − M (M: the mean of the six face neighbours) is h²/6 times −Δ, so it is four times
+  // larger on the twice as coarse grid — with e = 0 on its boundary, by two red–black sweeps
+  // before and after the next coarser level (the coarsest: sweeps ∝ its width²), and its e is
+  // interpolated trilinearly back up. A correction only ever lowers a finest ψ to half its value,
+  // so ψ stays positive (a linear correction is absolute: it cannot resolve a ψ of 10^−600, which
+  // the finest Gauss–Seidel sweeps still converge in relative terms). Each V-cycle starts and ends
+  // with one finest sweep, and the solve stops at the first finest sweep whose largest relative
+  // change is below the tolerance: the plain solve's criterion. When three cycles in a row do not
+  // lower that change, the corrections are dropped and plain sweeps go on.
+  for (std::size_t k = 1; k < levels.size(); ++k) {
+    std::fill(levels[k].psi.begin(), levels[k].psi.end(), Potential{0});
+    levels[k].rhs.assign(levels[k].psi.size(), Potential{0});
+  }
+  const auto smooth = [&](HarmonicLevel& level) {
+    Potential* const e = level.psi.data();
+    const Potential* const f = level.rhs.data();
+    const std::int64_t sy = level.stride_y;
+    const std::int64_t sz = level.stride_z;
+    for (const auto* colour : {&level.red, &level.black}) {
+      const std::vector<std::uint32_t>& voxels = *colour;
+      tbb::parallel_for(
+          tbb::blocked_range<std::size_t>(0, voxels.size(), kHarmonicSweepGrain),
+          [&](const tbb::blocked_range<std::size_t>& range) {
+            for (std::size_t k = range.begin(); k != range.end(); ++k) {
+              const std::int64_t i = voxels[k];
+              e[i] = ((e[i - 1] + e[i + 1]) + (e[i - sy] + e[i + sy]) + (e[i - sz] + e[i + sz])) *
+                         sixth +
+                     f[i];
+            }
+          });
+    }
+    ++report_.coarse_sweeps;
+    report_.updates += static_cast<std::int64_t>(level.red.size() + level.black.size());
+  };
+  // fine's residual f + M x − x, restricted into coarse's right-hand side.
+  const auto restrict_residual = [&](const HarmonicLevel& fine, HarmonicLevel& coarse) {
+    const Potential* const x = fine.psi.data();
+    const Potential* const f = fine.rhs.empty() ? nullptr : fine.rhs.data();
+    const std::int64_t sy = fine.stride_y;
+    const std::int64_t sz = fine.stride_z;
+    for (const auto* colour : {&coarse.red, &coarse.black}) {
+      const std::vector<std::uint32_t>& cells = *colour;
+      tbb::parallel_for(
+          tbb::blocked_range<std::size_t>(0, cells.size(), kHarmonicSweepGrain / 8),
+          [&](const tbb::blocked_range<std::size_t>& range) {
+            for (std::size_t k = range.begin(); k != range.end(); ++k) {
+              const map::Index3 c = coarse.local(cells[k]);
+              Potential sum = 0;
+              for (int child = 0; child < 8; ++child) {
+                const std::int64_t i =
+                    fine.index(map::Index3(2 * c.x() + (child & 1), 2 * c.y() + ((child >> 1) & 1),
+                                           2 * c.z() + ((child >> 2) & 1)));
+                if (i == fine.goal) continue;  // Dirichlet: no residual
+                const Potential mean =
+                    ((x[i - 1] + x[i + 1]) + (x[i - sy] + x[i + sy]) + (x[i - sz] + x[i + sz])) *
+                    sixth;
+                sum += mean - x[i] + (f != nullptr ? f[i] : Potential{0});
+              }
+              coarse.rhs[cells[k]] = sum / 2;  // 4 × the mean of the 8
+            }
+          });
+    }
+  };
+  // fine.x += the trilinear interpolation of coarse.e (0 outside coarse's unknowns); on the
+  // finest level a value is lowered at most to half.
+  const auto add_correction = [&](const HarmonicLevel& coarse, HarmonicLevel& fine,
+                                  bool finest_level) {
+    const Potential* const e = coarse.psi.data();
+    const Potential weight[2] = {Potential{3} / 4, Potential{1} / 4};
+    for (const auto* colour : {&fine.red, &fine.black}) {
+      const std::vector<std::uint32_t>& voxels = *colour;
+      tbb::parallel_for(tbb::blocked_range<std::size_t>(0, voxels.size(), kHarmonicSweepGrain),
+                        [&](const tbb::blocked_range<std::size_t>& range) {
+                          for (std::size_t k = range.begin(); k != range.end(); ++k) {
+                            const map::Index3 v = fine.local(voxels[k]);
+                            const map::Index3 c = v / 2;
+                            const map::Index3 toward(v.x() % 2 == 0 ? -1 : 1,
+                                                     v.y() % 2 == 0 ? -1 : 1,
+                                                     v.z() % 2 == 0 ? -1 : 1);
+                            const std::int64_t base = coarse.index(c);
+                            Potential sum = 0;
+                            for (int corner = 0; corner < 8; ++corner) {
+                              const int a = corner & 1;
+                              const int b = (corner >> 1) & 1;
+                              const int d = (corner >> 2) & 1;
+                              sum += weight[a] * weight[b] * weight[d] *
+                                     e[base + a * toward.x() + b * toward.y() * coarse.stride_y +
+                                       d * toward.z() * coarse.stride_z];
+                            }
+                            Potential& x = fine.psi[voxels[k]];
+                            x = finest_level ? std::max(x + sum, x / 2) : x + sum;
+                          }
+                        });
+    }
+  };
+  const auto vcycle = [&](auto&& self, std::size_t at) -> void {
+    HarmonicLevel& level = levels[at];
+    if (at + 1 == levels.size()) {
+      const std::int64_t width = level.dims.maxCoeff();
+      for (std::int64_t k = 0; k < std::max<std::int64_t>(16, width * width / 2); ++k) {
+        smooth(level);
+      }
+      return;
+    }
+    smooth(level);
+    smooth(level);
+    HarmonicLevel& coarse = levels[at + 1];
+    restrict_residual(level, coarse);
+    std::fill(coarse.psi.begin(), coarse.psi.end(), Potential{0});
+    self(self, at + 1);
+    add_correction(coarse, level, false);
+    smooth(level);
+    smooth(level);
+  };
+  bool correcting = levels.size() > 1;
+  int stalled_cycles = 0;
+  double last_cycle_change = std::numeric_limits<double>::infinity();
+  HarmonicLevel& top = levels[0];
+  const std::int64_t per_sweep = static_cast<std::int64_t>(top.red.size() + top.black.size());
   double last_sweep_ms = 0.0;
-  for (;;) {
+  const auto fine_sweep = [&](double& change) {
     const double spent = harmonic_elapsed_ms(query.started);
     std::string exhausted;
     if (report_.updates + per_sweep > request.budget.max_expansions) {
@@ -250,22 +468,54 @@ const HarmonicPlanner::Solution* HarmonicPlanner::solve(const PlanRequest& reque
     if (!exhausted.empty()) {
       std::ostringstream reason;
       reason << "harmonic: " << exhausted << " exhausted before the potential converged ("
-             << report_.sweeps << " sweeps over " << per_sweep << " voxels, largest relative "
-             << "change " << std::setprecision(3) << report_.last_change << ", tolerance "
-             << settings_.tolerance << ")";
+             << report_.sweeps << " sweeps over " << per_sweep << " voxels";
+      if (report_.coarse_sweeps > 0) {
+        reason << " and " << report_.coarse_sweeps << " coarse-grid sweeps";
+      }
+      reason << ", largest relative change " << std::setprecision(3) << report_.last_change
+             << ", tolerance " << settings_.tolerance << ")";
       report_.solve_ms = harmonic_elapsed_ms(solve_started);
       result.stats.expanded = report_.updates;
       grid_search_.fail(query, PlanStatus::kBudgetExhausted, reason.str(), result);
-      return nullptr;
+      return false;
     }
     const auto sweep_started = std::chrono::steady_clock::now();
-    const double change = std::max(relax(red), relax(black));
+    change = std::max(relax(top, top.red), relax(top, top.black));
     last_sweep_ms = harmonic_elapsed_ms(sweep_started);
     ++report_.sweeps;
     report_.updates += per_sweep;
     report_.last_change = change;
-    if (change < settings_.tolerance) break;
+    return true;
+  };
+  // The coarse levels' share of a cycle, in updates: bounded before a cycle is started.
+  std::int64_t cycle_updates = 0;
+  for (std::size_t k = 1; k < levels.size(); ++k) {
+    const std::int64_t n = static_cast<std::int64_t>(levels[k].red.size() + levels[k].black.size());
+    const std::int64_t width = levels[k].dims.maxCoeff();
+    cycle_updates +=
+        n * (k + 1 == levels.size() ? std::max<std::int64_t>(16, width * width / 2) : 4);
   }
+  for (;;) {
+    double change = 0.0;
+    if (!fine_sweep(change)) return nullptr;
+    if (change < settings_.tolerance) break;
+    if (!correcting) continue;
+    if (report_.updates + cycle_updates + per_sweep > request.budget.max_expansions ||
+        harmonic_elapsed_ms(query.started) + 4 * last_sweep_ms > request.budget.time_ms) {
+      correcting = false;  // what budget is left goes to plain sweeps, which fail with the reason
+      continue;
+    }
+    restrict_residual(top, levels[1]);
+    std::fill(levels[1].psi.begin(), levels[1].psi.end(), Potential{0});
+    vcycle(vcycle, 1);
+    add_correction(levels[1], top, true);
+    if (!fine_sweep(change)) return nullptr;
+    if (change < settings_.tolerance) break;
+    stalled_cycles = change < last_cycle_change ? 0 : stalled_cycles + 1;
+    last_cycle_change = change;
+    if (stalled_cycles >= 3) correcting = false;
+  }
+  s.psi = std::move(levels[0].psi);
   report_.solve_ms = harmonic_elapsed_ms(solve_started);
 
   // Replaces an older solution for the same goal, evicts the least recent beyond the limit.

@@ -192,6 +192,79 @@ TEST(Harmonic, SolvedFieldIsDiscreteHarmonic) {
   EXPECT_EQ(solved + 1, planner.last_report().solved_voxels);
 }
 
+// The coarse-grid corrections (coarse_levels) change how Gauss–Seidel gets there, not what it
+// converges to: on a hand-made room split by a wall with one door and a pillar, both solves meet
+// the discrete mean-value property voxel by voxel to the same precision (checked against
+// traversability written here), agree with each other, and give the same verified grid ascent;
+// the finest level needs fewer sweeps with the corrections.
+TEST(Harmonic, MultigridConvergesToThePlainSolution) {
+  map::VoxelGrid grid(Index3(32, 28, 16), 0.25, Eigen::Vector3d::Zero(), map::VoxelState::kFree);
+  const auto blocked = [](const Index3& v) {
+    const bool wall = v.x() == 15 && !(v.y() >= 20 && v.y() < 23 && v.z() >= 5 && v.z() < 9);
+    const bool pillar = v.x() >= 6 && v.x() < 10 && v.y() >= 8 && v.y() < 12;
+    return wall || pillar;
+  };
+  for (int z = 0; z < 16; ++z) {
+    for (int y = 0; y < 28; ++y) {
+      for (int x = 0; x < 32; ++x) {
+        if (blocked(Index3(x, y, z))) grid.set_state(Index3(x, y, z), map::VoxelState::kOccupied);
+      }
+    }
+  }
+  const map::DistanceField field(grid, map::UnknownPolicy::kOccupied);
+  const double r = 0.0;
+  const Index3 start(3, 3, 3);
+  const Index3 goal(27, 4, 10);
+  const PlanRequest q = request(grid.centre(start), grid.centre(goal), r);
+  HarmonicSettings settings = whole_grid();
+  settings.tolerance = 1e-11;
+  settings.streamline = false;
+  settings.coarse_levels = 0;
+  HarmonicPlanner plain(field, settings);
+  settings.coarse_levels = 3;
+  HarmonicPlanner multigrid(field, settings);
+  const PlanResult a = plain.plan(q);
+  const PlanResult b = multigrid.plan(q);
+  test::expect_any_angle_verified(field, q, a);
+  test::expect_any_angle_verified(field, q, b);
+  EXPECT_EQ(plain.last_report().coarse_sweeps, 0);
+  EXPECT_GT(multigrid.last_report().coarse_sweeps, 0);
+  EXPECT_LT(multigrid.last_report().sweeps, plain.last_report().sweeps);
+  EXPECT_EQ(multigrid.last_report().solved_voxels, plain.last_report().solved_voxels);
+  for (const HarmonicPlanner* planner : {&plain, &multigrid}) {
+    EXPECT_LT(planner->last_report().last_change, settings.tolerance);
+    for (int z = 0; z < 16; ++z) {
+      for (int y = 0; y < 28; ++y) {
+        for (int x = 0; x < 32; ++x) {
+          const Index3 v(x, y, z);
+          const double here = planner->psi(goal, r, v);
+          if (v == goal) {
+            EXPECT_EQ(here, 1.0);
+            continue;
+          }
+          if (blocked(v)) {
+            EXPECT_EQ(here, 0.0) << v.transpose();
+            continue;
+          }
+          double sum = 0.0;
+          for (int axis = 0; axis < 3; ++axis) {
+            for (const int step : {-1, 1}) {
+              Index3 w = v;
+              w[axis] += step;
+              if (grid.contains(w) && !blocked(w)) sum += planner->psi(goal, r, w);
+            }
+          }
+          ASSERT_GT(here, 0.0) << v.transpose();
+          EXPECT_NEAR(here, sum / 6.0, 1e-8 * here) << v.transpose();
+          EXPECT_NEAR(here, plain.psi(goal, r, v), 1e-7 * here) << v.transpose();
+        }
+      }
+    }
+  }
+  EXPECT_EQ(b.waypoints, a.waypoints);
+  EXPECT_NEAR(b.length_m, a.length_m, 1e-12);
+}
+
 TEST(Harmonic, EscapesTheCupThatTrapsAGreedyField) {
   const map::VoxelGrid grid = cup_map();
   const map::DistanceField field(grid, map::UnknownPolicy::kOccupied);

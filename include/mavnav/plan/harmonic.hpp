@@ -63,6 +63,13 @@ struct HarmonicSettings {
   double relaxation = 1.0;
   // Memory a solve may take (ψ, the flood and its lists); a larger window is budget_exhausted.
   double max_window_mb = 2048.0;
+  // Coarse levels of the multigrid V-cycles (0: plain red–black Gauss–Seidel). Level k halves
+  // level k−1 (a coarse voxel is free only when all 8 of its voxels are unknowns); between two
+  // finest sweeps, a V-cycle solves the residual's error equation on them and adds the trilinearly
+  // interpolated correction (lowering a ψ at most to half, so it stays positive). Same unknowns,
+  // boundary and convergence test (a finest sweep's largest relative change) as the plain solve;
+  // coarse updates count toward max_expansions (harmonic.cpp, docs/plan.md).
+  int coarse_levels = 4;
   // Solutions kept (one per goal voxel and radius, most recent first).
   int cached_solutions = 4;
   // Follow the streamline of the trilinear gradient of ψ (RK4 steps of half a voxel) instead of
@@ -83,8 +90,9 @@ class HarmonicPlanner : public Planner {
   // What the last query's solve did (for tests and benchmarks).
   struct SolveReport {
     bool cached = false;             // the descent reused a cached solution
-    std::int64_t sweeps = 0;         // red–black sweeps of this query (0 when cached)
-    std::int64_t updates = 0;        // voxel updates of this query (= stats.expanded)
+    std::int64_t sweeps = 0;         // red–black sweeps of the finest level (0 when cached)
+    std::int64_t coarse_sweeps = 0;  // red–black sweeps of the cascade's coarser levels
+    std::int64_t updates = 0;        // voxel updates of this query, all levels (= stats.expanded)
     std::int64_t solved_voxels = 0;  // voxels of the solution's unknowns
     std::int64_t window_voxels = 0;  // voxels of its window
     double relaxation = 0.0;         // SOR ω
