@@ -13,7 +13,7 @@
 // (scenarios evenly spread over the first tenth of each file, the short ones) and real OctoMaps
 // at their suite radius (random connected pairs 3–5 m apart, seed 23), harmonic with a time budget:
 //   mavnav_bench_harmonic minima DATA_DIR PER_MAP BUDGET_MS [COARSE_LEVELS]
-// (COARSE_LEVELS: HarmonicSettings::coarse_levels, default 4; 0 is the plain solve.)
+// (COARSE_LEVELS: HarmonicSettings::coarse_levels, default 6; 0 is the plain solve.)
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
@@ -361,6 +361,7 @@ void minima_map(const std::string& name, const map::DistanceField& field,
       std::printf("  %s: NO PATH where astar has one: %s\n", name.c_str(), h.reason.c_str());
     } else if (h.status == plan::PlanStatus::kBudgetExhausted) {
       ++t.budget;
+      std::printf("  %s: %s\n", name.c_str(), h.reason.c_str());
     } else {
       ++t.other;
       std::printf("  %s: %s %s\n", name.c_str(), plan::to_string(h.status), h.reason.c_str());

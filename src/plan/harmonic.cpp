@@ -23,8 +23,13 @@ namespace {
 constexpr std::size_t kHarmonicSweepGrain = 16384;
 // The cascade stops coarsening before a level would be thinner than this many voxels in some
 // axis, or hold fewer unknowns than the second: below that a coarse guess carries no information.
-constexpr int kHarmonicCoarsestVoxels = 4;
+constexpr int kHarmonicCoarsestVoxels = 2;
 constexpr std::size_t kHarmonicCoarsestUnknowns = 64;
+// Sweeps on the coarsest level per V-cycle: ∝ its width² (Gauss–Seidel's rate there), capped.
+std::int64_t harmonic_coarsest_sweeps(const map::Index3& dims) {
+  const std::int64_t width = dims.maxCoeff();
+  return std::clamp<std::int64_t>(width * width / 2, 16, 256);
+}
 
 std::string harmonic_voxel(const map::Index3& v) {
   std::ostringstream s;
@@ -432,8 +437,7 @@ const HarmonicPlanner::Solution* HarmonicPlanner::solve(const PlanRequest& reque
   const auto vcycle = [&](auto&& self, std::size_t at) -> void {
     HarmonicLevel& level = levels[at];
     if (at + 1 == levels.size()) {
-      const std::int64_t width = level.dims.maxCoeff();
-      for (std::int64_t k = 0; k < std::max<std::int64_t>(16, width * width / 2); ++k) {
+      for (std::int64_t k = 0; k < harmonic_coarsest_sweeps(level.dims); ++k) {
         smooth(level);
       }
       return;
@@ -491,9 +495,7 @@ const HarmonicPlanner::Solution* HarmonicPlanner::solve(const PlanRequest& reque
   std::int64_t cycle_updates = 0;
   for (std::size_t k = 1; k < levels.size(); ++k) {
     const std::int64_t n = static_cast<std::int64_t>(levels[k].red.size() + levels[k].black.size());
-    const std::int64_t width = levels[k].dims.maxCoeff();
-    cycle_updates +=
-        n * (k + 1 == levels.size() ? std::max<std::int64_t>(16, width * width / 2) : 4);
+    cycle_updates += n * (k + 1 == levels.size() ? harmonic_coarsest_sweeps(levels[k].dims) : 4);
   }
   for (;;) {
     double change = 0.0;

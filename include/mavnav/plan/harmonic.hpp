@@ -69,7 +69,7 @@ struct HarmonicSettings {
   // interpolated correction (lowering a ψ at most to half, so it stays positive). Same unknowns,
   // boundary and convergence test (a finest sweep's largest relative change) as the plain solve;
   // coarse updates count toward max_expansions (harmonic.cpp, docs/plan.md).
-  int coarse_levels = 4;
+  int coarse_levels = 6;
   // Solutions kept (one per goal voxel and radius, most recent first).
   int cached_solutions = 4;
   // Follow the streamline of the trilinear gradient of ψ (RK4 steps of half a voxel) instead of
