@@ -17,7 +17,9 @@
 // (docs/plan.md): the first costs ≈ 3× per update and diverges when over-relaxed, the second
 // leaves far, tiny ψ negative for thousands of sweeps. Limits: a start deeper than the exponent's
 // range has ψ = 0 and is reported as no_path; Gauss–Seidel needs ~L² sweeps on a window L voxels
-// wide, hence the window.
+// wide, hence the window, and multigrid V-cycles between its sweeps (coarse_levels) cut them
+// ≈ 10× — corrections are linear (absolute) and may lower a ψ at most to half, so the tiny far
+// values are still converged, in relative terms, by the finest sweeps.
 //
 // Solve: red–black Gauss–Seidel over the window's voxels connected to the goal (a flood inside the
 // window, which the window grows until it contains the start); TBB over each colour's list (a
