@@ -399,11 +399,11 @@ std::vector<Query> connected_pairs(const map::DistanceField& field, double r, in
 }
 
 int run_minima(const std::filesystem::path& data, int per_map, double budget_ms) {
+  std::printf("coarse levels %d\n\n", minima_coarse_levels);
   std::printf(
       "| map | r m | queries | astar ok | harmonic ok | harmonic no_path | harmonic "
       "budget_exhausted | other | harmonic mean ms | sweeps (ok) | coarse sweeps (ok) | updates "
       "(ok) |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n");
-  std::printf("(coarse levels %d)\n", minima_coarse_levels);
   for (const char* name : {"Simple", "Complex", "DA1", "BC1"}) {
     const auto scen = data / "movingai3d" / (std::string(name) + ".3dmap.3dscen");
     if (!std::filesystem::exists(scen)) continue;
