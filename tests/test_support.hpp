@@ -64,6 +64,26 @@ inline CommandResult run_cli(const std::string& arguments, bool merge_stderr = f
   return result;
 }
 
+// A cup of 0.25 m voxels, full height (30 × 24 × 8), its walls 2 voxels thick, open toward −x (the
+// mouth at x = 2 m) and closed at x = 4.5–5 m: a goal beyond the closed end traps a greedy descent
+// of the distance to the goal inside it (the harmonic planner's and guidance's local-minimum
+// scene).
+inline map::VoxelGrid cup_map() {
+  map::VoxelGrid grid(map::Index3(30, 24, 8), 0.25, Eigen::Vector3d::Zero(),
+                      map::VoxelState::kFree);
+  for (int z = 0; z < 8; ++z) {
+    for (int y = 6; y < 18; ++y) {
+      for (int x = 18; x < 20; ++x)
+        grid.set_state(map::Index3(x, y, z), map::VoxelState::kOccupied);
+    }
+    for (int x = 8; x < 20; ++x) {
+      for (const int y : {6, 7, 16, 17})
+        grid.set_state(map::Index3(x, y, z), map::VoxelState::kOccupied);
+    }
+  }
+  return grid;
+}
+
 inline std::filesystem::path temp_path(const std::string& name) {
   const auto dir = std::filesystem::temp_directory_path() / "mavnav-tests";
   std::filesystem::create_directories(dir);

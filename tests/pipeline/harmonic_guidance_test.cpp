@@ -7,6 +7,7 @@
 
 #include "mavnav/map/distance_field.hpp"
 #include "mavnav/pipeline/harmonic_guidance.hpp"
+#include "test_support.hpp"
 
 namespace mavnav::pipeline {
 namespace {
@@ -38,24 +39,8 @@ TEST(HarmonicGuidance, CoarseningKeepsEveryBlockedVoxel) {
   EXPECT_EQ(coarsen_blocking(grid, 1, map::UnknownPolicy::kOccupied).size(), grid.size());
 }
 
-// A cup of 0.25 m voxels, full height, open toward −x (its mouth at x = 2 m), closed at
-// x = 4.5–5 m; the goal beyond the closed end.
-map::VoxelGrid guidance_cup() {
-  map::VoxelGrid grid(Index3(30, 24, 8), 0.25, Eigen::Vector3d::Zero(), map::VoxelState::kFree);
-  for (int z = 0; z < 8; ++z) {
-    for (int y = 6; y < 18; ++y) {
-      for (int x = 18; x < 20; ++x) grid.set_state(Index3(x, y, z), map::VoxelState::kOccupied);
-    }
-    for (int x = 8; x < 20; ++x) {
-      for (const int y : {6, 7, 16, 17})
-        grid.set_state(Index3(x, y, z), map::VoxelState::kOccupied);
-    }
-  }
-  return grid;
-}
-
 TEST(HarmonicGuidance, LeadsOutOfTheCupAwayFromWallsTowardTheGoal) {
-  const map::VoxelGrid grid = guidance_cup();
+  const map::VoxelGrid grid = test::cup_map();
   const map::DistanceField field(grid, map::UnknownPolicy::kOccupied);
   sim::Mission mission;
   mission.start_position = {1.0, 3.0, 1.0};   // outside the mouth
@@ -93,7 +78,7 @@ TEST(HarmonicGuidance, LeadsOutOfTheCupAwayFromWallsTowardTheGoal) {
 }
 
 TEST(HarmonicGuidance, AnUnsolvableLegSaysWhy) {
-  const map::VoxelGrid grid = guidance_cup();
+  const map::VoxelGrid grid = test::cup_map();
   const map::DistanceField field(grid, map::UnknownPolicy::kOccupied);
   sim::Mission mission;
   mission.start_position = {1.0, 3.0, 1.0};

@@ -37,22 +37,6 @@ HarmonicSettings whole_grid() {
   return s;
 }
 
-// A 3-layer-thick cup open towards −x, the goal beyond its closed end (+x): a greedy descent of
-// the distance to the goal from inside the cup walks into the closed end and stops.
-map::VoxelGrid cup_map() {
-  map::VoxelGrid grid(Index3(30, 24, 8), 0.25, Eigen::Vector3d::Zero(), map::VoxelState::kFree);
-  for (int z = 0; z < 8; ++z) {
-    for (int y = 6; y < 18; ++y) {
-      for (int x = 18; x < 20; ++x) grid.set_state(Index3(x, y, z), map::VoxelState::kOccupied);
-    }
-    for (int x = 8; x < 20; ++x) {
-      for (const int y : {6, 7, 16, 17})
-        grid.set_state(Index3(x, y, z), map::VoxelState::kOccupied);
-    }
-  }
-  return grid;
-}
-
 // A perfect maze of 1-voxel corridors (cells at odd coordinates) in one voxel layer, carved by a
 // deterministic depth-first search.
 map::VoxelGrid maze_map(int cells, std::uint64_t seed) {
@@ -266,7 +250,7 @@ TEST(Harmonic, MultigridConvergesToThePlainSolution) {
 }
 
 TEST(Harmonic, EscapesTheCupThatTrapsAGreedyField) {
-  const map::VoxelGrid grid = cup_map();
+  const map::VoxelGrid grid = test::cup_map();
   const map::DistanceField field(grid, map::UnknownPolicy::kOccupied);
   const double r = 0.0;
   const Index3 start(14, 12, 4);
