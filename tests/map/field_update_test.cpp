@@ -123,8 +123,9 @@ TEST(FieldUpdate, RandomBatchesEqualAFullRebuild) {
       }
     }
   }
-  // Both ways of updating were exercised (the local one on most batches).
-  EXPECT_GT(local_updates, 100);
+  // Both ways of updating were exercised, the local one on many batches (> 100 of the 550 with 25
+  // batches per case; 24 of 176 under the sanitizers' 8).
+  EXPECT_GT(local_updates, 2 * batches);
   EXPECT_GT(full_rebuilds, 0);
 }
 
