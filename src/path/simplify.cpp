@@ -156,13 +156,13 @@ Eigen::Vector3d tightest_point(const Eigen::Vector3d& a, const Eigen::Vector3d& 
   return best;
 }
 
-double plan_length(const Path& path) {
-  double length = 0.0;
-  for (std::size_t i = 1; i < path.size(); ++i) length += (path[i] - path[i - 1]).norm();
-  return length;
-}
-
 }  // namespace
+
+double length(const Path& path) {
+  double total = 0.0;
+  for (std::size_t i = 1; i < path.size(); ++i) total += (path[i] - path[i - 1]).norm();
+  return total;
+}
 
 PushAwayResult push_away(const Path& path, const map::DistanceField& field, double radius_m,
                          const PushAwayOptions& options) {
@@ -170,9 +170,8 @@ PushAwayResult push_away(const Path& path, const map::DistanceField& field, doub
   Path& p = result.path;
   if (p.size() <= 2 || !(options.preferred_clearance_m > radius_m)) return result;
   const double step = options.step_m > 0.0 ? options.step_m : field.grid().resolution() / 2.0;
-  const double max_length =
-      plan_length(path) * (1.0 + std::max(0.0, options.max_lengthening)) + 1e-12;
-  double length = plan_length(p);
+  const double max_length = length(path) * (1.0 + std::max(0.0, options.max_lengthening)) + 1e-12;
+  double current_length = length(p);
   // Proven clearance of each segment, kept current as waypoints move.
   std::vector<double> segment(p.size() - 1);
   for (std::size_t i = 0; i + 1 < p.size(); ++i)
@@ -203,8 +202,9 @@ PushAwayResult push_away(const Path& path, const map::DistanceField& field, doub
     Eigen::Vector3d best_candidate = p[i];
     double best_before = 0.0, best_after = 0.0, best_length = 0.0;
     const auto consider = [&](const Eigen::Vector3d& candidate) {
-      const double new_length = length - (p[i] - p[i - 1]).norm() - (p[i + 1] - p[i]).norm() +
-                                (candidate - p[i - 1]).norm() + (p[i + 1] - candidate).norm();
+      const double new_length = current_length - (p[i] - p[i - 1]).norm() -
+                                (p[i + 1] - p[i]).norm() + (candidate - p[i - 1]).norm() +
+                                (p[i + 1] - candidate).norm();
       if (new_length > max_length) return;
       const double before = proven_clearance(p[i - 1], candidate, field);
       const double after = proven_clearance(candidate, p[i + 1], field);
@@ -234,7 +234,7 @@ PushAwayResult push_away(const Path& path, const map::DistanceField& field, doub
       p[i] = best_candidate;
       segment[i - 1] = best_before;
       segment[i] = best_after;
-      length = best_length;
+      current_length = best_length;
       ++result.moves;
     }
     if (moved) {

@@ -12,12 +12,6 @@ double default_min_gain(const map::DistanceField& field) {
 
 namespace {
 
-double polyline_length(const Path& path) {
-  double length = 0.0;
-  for (std::size_t i = 1; i < path.size(); ++i) length += (path[i] - path[i - 1]).norm();
-  return length;
-}
-
 // The closest point to p on segment a–b.
 Eigen::Vector3d closest_on_segment(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
                                    const Eigen::Vector3d& b) {
@@ -174,7 +168,7 @@ class Tautener {
     result.evaluations = evaluations_;
     result.budget_exhausted = exhausted_;
     // Every change shortened the path; this guard only documents the contract.
-    if (polyline_length(p) > polyline_length(input)) result.path = input;
+    if (length(p) > length(input)) result.path = input;
     return result;
   }
 

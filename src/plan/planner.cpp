@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "mavnav/core/error.hpp"
+#include "mavnav/path/simplify.hpp"
 
 #include "mavnav/plan/classic.hpp"
 #include "mavnav/plan/grid_search.hpp"
@@ -32,11 +33,7 @@ const char* to_string(PlanStatus status) {
 }
 
 double path_length(const std::vector<Eigen::Vector3d>& waypoints) {
-  double length = 0.0;
-  for (std::size_t i = 1; i < waypoints.size(); ++i) {
-    length += (waypoints[i] - waypoints[i - 1]).norm();
-  }
-  return length;
+  return path::length(waypoints);
 }
 
 double proven_min_clearance(const map::DistanceField& field,

@@ -17,6 +17,9 @@ namespace mavnav::path {
 
 using Path = std::vector<Eigen::Vector3d>;
 
+// Σ |p[i+1] − p[i]| (m); 0 for fewer than two points.
+double length(const Path& path);
+
 enum class Simplification { kNone, kCollinear, kShortcut, kTaut };
 // "none" | "collinear" | "shortcut" | "taut"; false for anything else.
 bool parse_simplification(const std::string& text, Simplification& out);

@@ -10,6 +10,7 @@
 #include "mavnav/core/error.hpp"
 #include "mavnav/map/distance_field.hpp"
 #include "mavnav/map/map_io.hpp"
+#include "mavnav/path/simplify.hpp"
 #include "mavnav/pipeline/flight.hpp"
 #include "mavnav/pipeline/pipelines.hpp"
 #include "mavnav/pipeline/route.hpp"
@@ -336,15 +337,11 @@ QueryOutcome PlannerCore::plan_goal(const std::string& problem, const Eigen::Vec
       out.setpoints =
           polyline_setpoints(start, leg->waypoints, leg->yaw_rad, impl_->options.rate_hz);
     }
-    double length = 0.0;
     nlohmann::json points = nlohmann::json::array();
-    for (std::size_t i = 0; i < out.waypoints.size(); ++i) {
-      if (i > 0) length += (out.waypoints[i] - out.waypoints[i - 1]).norm();
-      points.push_back({out.waypoints[i].x(), out.waypoints[i].y(), out.waypoints[i].z()});
-    }
+    for (const Eigen::Vector3d& p : out.waypoints) points.push_back({p.x(), p.y(), p.z()});
     status["status"] = "ok";
     status["waypoints"] = points;
-    status["length_m"] = length;
+    status["length_m"] = path::length(out.waypoints);
     status["duration_s"] = out.setpoints.back().time_s;
     out.status = status.dump();
     out.ok = true;
