@@ -365,10 +365,7 @@ MissionResult run_mission(const Mission& mission, const MissionConfig& config,
       }
     }
 
-    if (setpoint.soft_hover > 0.0) {
-      const double wind = integrator.acceleration().norm() / config.gains.hover_max_integral_m_s2;
-      setpoint.soft_hover *= std::clamp(2.0 * (1.0 - wind), 0.0, 1.0);
-    }
+    if (setpoint.soft_hover > 0.0) setpoint.soft_hover *= integrator.hover_share();
     const ControlOutput control =
         controller.compute(estimate, setpoint, repulsion + integrator.acceleration());
     integrator.update(estimate, setpoint, control, dt);

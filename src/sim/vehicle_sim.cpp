@@ -51,8 +51,7 @@ VehicleSim::VehicleSim(const Mission& mission, const MissionConfig& config,
       sensors_(make_sensors(mission, config.seed)),
       estimator_(config.estimator, mission.pose_sensors, start_state(mission), 0.0),
       controller_(config.vehicle, config.gains),
-      integrator_(config.gains, config.vehicle.total_mass_kg()),
-      hover_max_integral_m_s2_(config.gains.hover_max_integral_m_s2) {
+      integrator_(config.gains, config.vehicle.total_mass_kg()) {
   body_.reset(start_state(mission), mission.start_on_ground);
   const double radius = config.vehicle.collision_radius_m;
   clearance_ = judged_clearance(truth_, mission.start_position, radius);
@@ -61,10 +60,7 @@ VehicleSim::VehicleSim(const Mission& mission, const MissionConfig& config,
 
 void VehicleSim::step(const Setpoint& reference) {
   Setpoint setpoint = reference;
-  if (setpoint.soft_hover > 0.0) {  // as run_mission: in wind the gusts need the stiff loop
-    const double wind = integrator_.acceleration().norm() / hover_max_integral_m_s2_;
-    setpoint.soft_hover *= std::clamp(2.0 * (1.0 - wind), 0.0, 1.0);
-  }
+  if (setpoint.soft_hover > 0.0) setpoint.soft_hover *= integrator_.hover_share();
   const ControlOutput control =
       controller_.compute(estimator_.state(), setpoint, integrator_.acceleration());
   integrator_.update(estimator_.state(), setpoint, control, dt_);

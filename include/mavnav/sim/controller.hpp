@@ -14,6 +14,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <functional>
 
 #include "mavnav/core/vehicle.hpp"
@@ -151,6 +152,12 @@ class PositionIntegrator {
   // World, m/s²: −k_i∘∫e_p dt / m, clamped.
   [[nodiscard]] Eigen::Vector3d acceleration() const { return acceleration_; }
   [[nodiscard]] bool enabled() const { return enabled_; }
+  // The share of Setpoint::soft_hover the learned wind allows (LeeGains::hover_max_integral_m_s2):
+  // 1 below half of that drag, 0 above it — in wind the gusts need the stiff loop.
+  [[nodiscard]] double hover_share() const {
+    const double wind = acceleration_.norm() / gains_.hover_max_integral_m_s2;
+    return std::clamp(2.0 * (1.0 - wind), 0.0, 1.0);
+  }
 
  private:
   LeeGains gains_;

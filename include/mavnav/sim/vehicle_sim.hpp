@@ -64,7 +64,6 @@ class VehicleSim {
   Estimator estimator_;
   LeeController controller_;
   PositionIntegrator integrator_;
-  double hover_max_integral_m_s2_;
   ImuSample imu_sample_;
   double clearance_ = 0.0;
   bool armed_ = false;
